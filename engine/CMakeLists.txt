@@ -1,0 +1,35 @@
+# The engine library: everything the time loop owns. Sources are grouped by subsystem under src/.
+file(GLOB_RECURSE EVTOL_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(evtol_engine SHARED ${EVTOL_ENGINE_SOURCES})
+add_library(evtol::engine ALIAS evtol_engine)
+set_target_properties(evtol_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME evtolsim_engine
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(evtol_engine PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_features(evtol_engine PUBLIC cxx_std_20)
+target_link_libraries(evtol_engine
+  PUBLIC evtol::plugin_sdk Eigen3::Eigen spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp::yaml-cpp assimp::assimp OpenMP::OpenMP_CXX Threads::Threads ${CMAKE_DL_LIBS})
+target_compile_definitions(evtol_engine PRIVATE
+  EVTOL_BUILD_PLUGIN_DIR="${EVTOL_BUILD_PLUGIN_DIR}"
+  EVTOL_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${EVTOL_INSTALL_PLUGIN_DIR}"
+  EVTOL_BUILD_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  EVTOL_INSTALL_BIN_DIR="${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}"
+  EVTOL_VERSION="${PROJECT_VERSION}")
+evtol_set_warnings(evtol_engine)
+
+# The command line: one file per subcommand under app/, each registering itself.
+file(GLOB EVTOL_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+add_executable(evtolsim ${EVTOL_APP_SOURCES})
+target_link_libraries(evtolsim PRIVATE evtol::engine CLI11::CLI11 OpenMP::OpenMP_CXX)
+target_compile_definitions(evtolsim PRIVATE EVTOL_VERSION_STRING="${PROJECT_VERSION}")
+target_include_directories(evtolsim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app ${CMAKE_CURRENT_SOURCE_DIR}/src)
+evtol_set_warnings(evtolsim)
+set_target_properties(evtolsim PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+# The mesher: a separate executable so Gmsh (GPL, ~130 shared libraries) stays out of the engine.
+if(EVTOL_BUILD_MESHER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mesher/CMakeLists.txt)
+  add_subdirectory(mesher)
+endif()

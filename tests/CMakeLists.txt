@@ -1,0 +1,58 @@
+# Test suites. Layout (no CMake edits needed to add a test):
+#   tests/unit/<area>/*.cpp        -> one executable unit_<area>, label `unit`
+#   tests/validation/<case>.cpp    -> one executable per file,    label `validation`
+#   tests/integration/<name>.cpp   -> one executable per file,    label `integration`
+# A folder with its own CMakeLists.txt is added instead of being globbed.
+find_package(GTest 1.11 REQUIRED)
+include(GoogleTest)
+
+set(EVTOL_TEST_DEFS
+  EVTOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  EVTOL_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  EVTOL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+  EVTOL_PLUGIN_DIR="${EVTOL_BUILD_PLUGIN_DIR}"
+  EVTOL_CLI="$<TARGET_FILE:evtolsim>")
+
+function(evtol_add_test_executable name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE evtol::engine GTest::gtest GTest::gtest_main GTest::gmock)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/engine/src ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE ${EVTOL_TEST_DEFS})
+  evtol_set_warnings(${name})
+  add_dependencies(${name} evtolsim)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB _unit_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/unit/*)
+foreach(_d IN LISTS _unit_dirs)
+  if(IS_DIRECTORY ${_d})
+    get_filename_component(_area ${_d} NAME)
+    if(EXISTS ${_d}/CMakeLists.txt)
+      add_subdirectory(${_d})
+    else()
+      file(GLOB _srcs CONFIGURE_DEPENDS ${_d}/*.cpp)
+      if(_srcs)
+        evtol_add_test_executable(unit_${_area} unit ${_srcs})
+      endif()
+    endif()
+  endif()
+endforeach()
+
+foreach(_label validation integration)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_label}/*.cpp)
+  foreach(_s IN LISTS _srcs)
+    get_filename_component(_n ${_s} NAME_WE)
+    evtol_add_test_executable(${_label}_${_n} ${_label} ${_s})
+  endforeach()
+  file(GLOB _dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/${_label}/*)
+  foreach(_d IN LISTS _dirs)
+    if(IS_DIRECTORY ${_d} AND EXISTS ${_d}/CMakeLists.txt)
+      add_subdirectory(${_d})
+    endif()
+  endforeach()
+endforeach()
+
+# Deliberately broken or extra plugins used by the loader tests.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/CMakeLists.txt)
+  add_subdirectory(plugins)
+endif()
