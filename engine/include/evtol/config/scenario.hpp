@@ -1,0 +1,91 @@
+#pragma once
+// A scenario: what to fly, how, and what to measure. scenarios/*.yaml.
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "evtol/config/route.hpp"
+#include "evtol/config/vehicle.hpp"
+#include "evtol/core/error.hpp"
+
+namespace evtol::config {
+
+/// A plugin instance request: `type` is the registry name; params stay as YAML text so the
+/// plugin registry can validate them against the plugin's declared schema with locations.
+struct PluginRequest {
+  std::string type;
+  std::string params_yaml;       ///< YAML mapping text ("{}" if none)
+  SourceLocation where;          ///< of the `type:` value
+  SourceLocation params_where;   ///< of the params mapping
+  std::string key_path;          ///< "controller" or "metrics[2]"
+};
+
+struct InitialState {
+  Eigen::Vector3d pos_world_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d vel_world_m_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d attitude_rpy_rad = Eigen::Vector3d::Zero();
+  Eigen::Vector3d omega_body_rad_s = Eigen::Vector3d::Zero();
+  bool rotors_at_hover = true;   ///< start rotors at hover speed (trimmed)
+};
+
+/// Optional kinematic constraint for the paper's basic maneuvers (Section 5.1).
+struct ConstraintConfig {
+  std::string type = "none";     ///< "none" | "fixed_attitude"
+  Eigen::Vector3d attitude_rpy_rad = Eigen::Vector3d::Zero();
+};
+
+struct AeroModelConfig {
+  std::string type = "rpm";      ///< "rpm" (control model) | "cfd" (later issue)
+  std::string params_yaml = "{}";
+  SourceLocation where;
+};
+
+struct TimeConfig {
+  double dt_s = 1e-3;            ///< physical (rigid-body) step
+  double control_dt_s = 0.0;     ///< controller period; 0 = every step
+  double record_dt_s = 0.002;    ///< time-series period (>= 500 Hz for ride comfort)
+  double t_end_s = 60.0;         ///< time limit
+};
+
+struct StopConfig {
+  bool on_route_complete = true; ///< stop when the last waypoint is reached...
+  double settle_time_s = 2.0;    ///< ...and after this much more time
+};
+
+struct OutputConfig {
+  bool timeseries = true;
+  bool report = true;
+  bool plots = true;
+};
+
+struct ScenarioConfig {
+  std::filesystem::path file;
+  std::string name;
+  std::filesystem::path vehicle_file;
+  std::filesystem::path route_file;      ///< may be empty for maneuvers without a route
+  VehicleConfig vehicle;
+  std::optional<RouteConfig> route;
+  PluginRequest controller;
+  AeroModelConfig aero;
+  InitialState initial;
+  ConstraintConfig constraint;
+  TimeConfig time;
+  StopConfig stop;
+  std::vector<PluginRequest> metrics;
+  OutputConfig output;
+  std::vector<std::filesystem::path> plugin_paths;  ///< resolved against the scenario file
+  std::string resolved_yaml;             ///< the fully resolved input, for DIR/scenario.resolved.yaml
+};
+
+/// Loads a scenario, its vehicle and route; applies `overrides` ("a.b=value") first.
+ScenarioConfig load_scenario(const std::filesystem::path& file,
+                             const std::vector<std::string>& overrides = {});
+ScenarioConfig load_scenario(const std::filesystem::path& file,
+                             const std::vector<std::string>& overrides, DiagnosticList& diags);
+
+/// What kind of file this is (by its keys): "vehicle", "route", "scenario", "flow_case" or "".
+std::string detect_input_kind(const std::filesystem::path& file);
+
+}  // namespace evtol::config
