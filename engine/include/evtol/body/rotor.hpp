@@ -1,0 +1,56 @@
+#pragma once
+// Rotors and their motors: the geometry the mixer and the rigid body need, and the first-order
+// motor lag dω/dt = (ω_cmd − ω)/τ with the command clamped to [ω_min, ω_max].
+#include <Eigen/Core>
+#include <span>
+#include <vector>
+
+#include "evtol/config/vehicle.hpp"
+
+namespace evtol::body {
+
+/// One rotor, body frame, positions relative to the body origin (the CG offset is applied by
+/// the users of this struct).
+struct RotorSpec {
+  Eigen::Vector3d position_body_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis_body = Eigen::Vector3d::UnitZ();  ///< unit thrust direction
+  int spin_direction = 1;            ///< +1: rotor angular velocity along +axis
+  double thrust_coeff_N_s2 = 0.0;    ///< A in T = A ω²
+  double torque_coeff_N_m_s2 = 0.0;  ///< B in Q = B ω²
+  double inertia_kg_m2 = 0.0;        ///< polar moment of inertia (gyroscopic terms)
+  double motor_time_constant_s = 0.0;
+  double omega_min_rad_s = 0.0;
+  double omega_max_rad_s = 0.0;
+  double omega_hover_rad_s = 0.0;
+};
+
+std::vector<RotorSpec> rotor_specs(const config::VehicleConfig& vehicle);
+
+/// The motors of all rotors. The command is held constant over a step (zero-order hold), so the
+/// lag is integrated exactly: ω(t+h) = ω_c + (ω(t) − ω_c) e^{−h/τ} (linear first-order ODE);
+/// τ = 0 means an ideal motor (ω = ω_c). The command is clamped to [ω_min, ω_max], so the exact
+/// solution stays inside the limits. Allocation-free after construction.
+class MotorBank {
+ public:
+  explicit MotorBank(std::span<const RotorSpec> rotors);
+
+  [[nodiscard]] std::size_t size() const { return omega_.size(); }
+  /// Sets the commands (clamped to the limits; the clamped values are kept and returned by command()).
+  void set_command(std::span<const double> omega_cmd_rad_s);
+  /// Sets actual speeds directly (initial conditions), clamped to the limits.
+  void set_omega(std::span<const double> omega_rad_s);
+
+  /// Speeds and accelerations at time t + h within the current step (0 <= h), exact.
+  void omega_at(double h, std::span<double> out_omega_rad_s) const;
+  void omega_dot_at(double h, std::span<double> out_omega_dot_rad_s2) const;
+  /// Advances the state by dt under the current command.
+  void advance(double dt);
+
+  [[nodiscard]] std::span<const double> omega() const { return omega_; }
+  [[nodiscard]] std::span<const double> command() const { return cmd_; }
+
+ private:
+  std::vector<double> tau_, min_, max_, omega_, cmd_;
+};
+
+}  // namespace evtol::body

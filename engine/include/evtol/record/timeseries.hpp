@@ -1,0 +1,82 @@
+#pragma once
+// Time series of a run: DIR/timeseries.csv (docs/timeseries.md lists every column with unit and
+// frame). Rows are formatted with std::to_chars into a preallocated buffer and flushed every
+// `flush_every_rows` rows and at the end, so a crashed run keeps what it had.
+#include <cstdio>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace evtol::record {
+
+/// Fixed columns of timeseries.csv, in order (after them, per rotor i = 1..N:
+/// omega_cmd_i, omega_i, thrust_i, torque_i). `phase` is a text column.
+std::vector<std::string> timeseries_columns(std::size_t rotor_count);
+
+/// Index of each fixed numeric column in a row: row[0] = t; `phase` is not in the numeric row
+/// (it is passed separately and written as the second CSV field).
+enum Col : std::size_t {
+  kT = 0,
+  kX, kY, kZ, kVx, kVy, kVz, kAx, kAy, kAz,
+  kAxBody, kAyBody, kAzBody, kFxBody, kFyBody, kFzBody,
+  kRoll, kPitch, kYaw, kP, kQ, kR,
+  kTargetX, kTargetY, kTargetZ,
+  kFx, kFy, kFz,
+  kThrustTotal, kThrustCmdTotal,
+  kFixedCount  ///< first per-rotor column
+};
+inline constexpr std::size_t kPerRotorCols = 4;  ///< omega_cmd, omega, thrust, torque
+
+/// Receives recorded rows: numeric values in the order of timeseries_columns() minus `phase`.
+class TimeSeriesSink {
+ public:
+  virtual ~TimeSeriesSink() = default;
+  virtual void begin(std::span<const std::string> columns) = 0;  ///< includes "phase" at [1]
+  virtual void row(std::span<const double> values, std::string_view phase) = 0;
+  virtual void end() = 0;
+};
+
+/// Writes CSV with a header line. Buffered; flushes every `flush_every_rows` rows and in end().
+class CsvTimeSeriesWriter final : public TimeSeriesSink {
+ public:
+  explicit CsvTimeSeriesWriter(std::filesystem::path path, std::size_t flush_every_rows = 256);
+  ~CsvTimeSeriesWriter() override;
+  CsvTimeSeriesWriter(const CsvTimeSeriesWriter&) = delete;
+  CsvTimeSeriesWriter& operator=(const CsvTimeSeriesWriter&) = delete;
+  void begin(std::span<const std::string> columns) override;
+  void row(std::span<const double> values, std::string_view phase) override;
+  void end() override;
+  [[nodiscard]] std::size_t rows_written() const { return rows_; }
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+ private:
+  void flush_buffer();
+  std::filesystem::path path_;
+  std::FILE* file_ = nullptr;
+  std::vector<char> buf_;
+  std::size_t used_ = 0, rows_ = 0, since_flush_ = 0, flush_every_;
+};
+
+/// Keeps the series in memory, column-major (for tuning and for metric plugins).
+class MemoryTimeSeries final : public TimeSeriesSink {
+ public:
+  void reserve(std::size_t rows);
+  void begin(std::span<const std::string> columns) override;
+  void row(std::span<const double> values, std::string_view phase) override;
+  void end() override {}
+  [[nodiscard]] const std::vector<std::string>& columns() const { return columns_; }  ///< numeric columns (no "phase")
+  [[nodiscard]] const std::vector<std::vector<double>>& data() const { return data_; }
+  [[nodiscard]] const std::vector<std::string>& phases() const { return phases_; }  ///< per row
+  [[nodiscard]] std::size_t rows() const { return phases_.size(); }
+  /// Column by name; throws std::out_of_range naming it if absent.
+  [[nodiscard]] const std::vector<double>& column(std::string_view name) const;
+
+ private:
+  std::vector<std::string> columns_;
+  std::vector<std::vector<double>> data_;
+  std::vector<std::string> phases_;
+};
+
+}  // namespace evtol::record

@@ -1,0 +1,38 @@
+#pragma once
+// The engine's view of a controller: a plugin instance behind the C ABI, or a C++ callback
+// (tuning, tests). Both see exactly what a plugin sees (evtol_state, evtol_route_view).
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "evtol/plugin/abi.h"
+
+namespace evtol::sim {
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  [[nodiscard]] virtual std::string name() const = 0;
+  /// Before the first update. route may be NULL (maneuvers without a route). Throws RuntimeError.
+  virtual void reset(const evtol_state& initial, const evtol_route_view* route) = 0;
+  /// One control step; fills `out` (mode, thrust/moments or rotor speeds, telemetry). The
+  /// engine has set out.struct_size, rotor_count and the rotor buffer. Throws RuntimeError.
+  virtual void update(const evtol_state& state, const evtol_route_view* route, double dt_s,
+                      evtol_command& out) = 0;
+};
+
+using ControlCallback = std::function<void(const evtol_state& state, const evtol_route_view* route,
+                                           double dt_s, evtol_command& out)>;
+using ResetCallback = std::function<void(const evtol_state& initial, const evtol_route_view* route)>;
+
+/// Wraps C++ callbacks (reset may be empty).
+std::unique_ptr<Controller> make_callback_controller(ControlCallback update,
+                                                     ResetCallback reset = {},
+                                                     std::string name = "callback");
+
+/// Wraps a created plugin instance (not owned: the owner, e.g. the registry's ControllerInstance,
+/// must outlive the Simulation). The plugin's error text is thrown as RuntimeError.
+std::unique_ptr<Controller> make_abi_controller(const evtol_plugin_descriptor* descriptor,
+                                                void* self);
+
+}  // namespace evtol::sim

@@ -1,0 +1,98 @@
+#pragma once
+// The engine-owned time loop (DESIGN.md): each physical step dt
+//   controller (every control_dt) → mixer → motors (exact first-order lag) → aero model →
+//   rigid body (RK4; motors and quasi-steady aero evaluated inside the stages) → recorder.
+// Phases, stop conditions (route complete + settle time, time limit), NaN/divergence guard.
+// The loop allocates nothing per step once constructed.
+#include <Eigen/Core>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string_view>
+
+#include "evtol/body/rigid_body.hpp"
+#include "evtol/config/scenario.hpp"
+#include "evtol/plugin/abi.h"
+#include "evtol/record/run_summary.hpp"
+#include "evtol/record/timeseries.hpp"
+#include "evtol/sim/controller.hpp"
+
+namespace evtol::sim {
+
+/// Per-step read-only view handed to an observer (tuning, tests, progress).
+struct StepView {
+  double time_s;
+  const body::RigidBodyState& state;
+  const Eigen::Vector3d& acc_world_m_s2;
+  std::span<const double> rotor_omega_rad_s;
+  std::span<const double> rotor_omega_cmd_rad_s;
+  const evtol_command& command;   ///< the last control command (telemetry included)
+  std::string_view phase;
+};
+
+struct SimulationOptions {
+  /// Where to write timeseries.csv and run.json; empty = write no files (programmatic use).
+  std::filesystem::path out_dir;
+  /// Write DIR/timeseries.csv (only if out_dir is set and the scenario's output.timeseries).
+  bool write_timeseries = true;
+  /// Extra sink for recorded rows (e.g. a MemoryTimeSeries for tuning), not owned; may be null.
+  record::TimeSeriesSink* extra_sink = nullptr;
+  /// Called after every physical step (keep it cheap and allocation-free); may be empty.
+  std::function<void(const StepView&)> on_step;
+  /// Called about every `progress_interval_wall_s` of wall time during run(); may be empty.
+  std::function<void(double sim_time_s, double t_end_s, double wall_s)> on_progress;
+  double progress_interval_wall_s = 0.5;
+  /// Throw PhysicsError when |v| exceeds this [m/s], |Ω| exceeds 1e3 rad/s, or any value is NaN.
+  double divergence_speed_m_s = 1e3;
+};
+
+class Simulation {
+ public:
+  /// Sets up from a loaded scenario. The controller is used as given (the registry makes plugin
+  /// instances; see make_abi_controller). Throws ConfigError for inconsistent inputs (degenerate
+  /// rotor layout, unavailable aero model, bad time steps).
+  Simulation(const config::ScenarioConfig& scenario, std::unique_ptr<Controller> controller,
+             SimulationOptions options = {});
+  /// Same with a C++ callback as the controller.
+  Simulation(const config::ScenarioConfig& scenario, ControlCallback control,
+             SimulationOptions options = {});
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  /// One physical step. Returns false once a stop condition holds (then step() does nothing).
+  /// Throws PhysicsError (time and state in the message) on NaN or divergence.
+  bool step();
+  /// Steps until a stop condition; finishes the record (CSV flushed, run.json written if
+  /// out_dir is set) and returns the summary. Also finishes after a PhysicsError, then rethrows.
+  const record::RunSummary& run();
+  /// Flushes and closes the record and writes run.json (run() calls it). Idempotent.
+  void finish();
+
+  [[nodiscard]] double time_s() const;
+  [[nodiscard]] bool done() const;
+  [[nodiscard]] const body::RigidBodyState& state() const;
+  [[nodiscard]] const Eigen::Vector3d& acc_world_m_s2() const;
+  [[nodiscard]] std::span<const double> rotor_omega_rad_s() const;
+  [[nodiscard]] std::span<const double> rotor_omega_cmd_rad_s() const;
+  [[nodiscard]] const evtol_command& last_command() const;
+  [[nodiscard]] std::string_view phase() const;
+  /// The summary so far (final after run()/finish()).
+  [[nodiscard]] const record::RunSummary& summary() const;
+  [[nodiscard]] const evtol_vehicle_info& vehicle_info() const;
+  [[nodiscard]] const evtol_route_view* route_view() const;  ///< null without a route
+  [[nodiscard]] const config::ScenarioConfig& scenario() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Runs the control model programmatically without writing files (for `evtolsim tune`):
+/// returns the summary; `series` (optional) receives every recorded row.
+record::RunSummary run_in_memory(const config::ScenarioConfig& scenario, ControlCallback control,
+                                 record::MemoryTimeSeries* series = nullptr);
+
+}  // namespace evtol::sim
