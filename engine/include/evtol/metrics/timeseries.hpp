@@ -1,0 +1,72 @@
+#pragma once
+// A recorded time series as the metric evaluators see it: named columns of doubles, phases, and
+// the C view (evtol_series_view) handed to evaluator plugins. Read from the run's
+// timeseries.csv, or from any CSV log (other simulators, real flights) with a column mapping.
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "evtol/core/error.hpp"
+#include "evtol/plugin/abi.h"
+
+namespace evtol::metrics {
+
+struct Phase {
+  std::string name;
+  double t_start_s = 0.0;
+  double t_end_s = 0.0;
+};
+
+/// `--columns new=old,...`: the evaluator-side name `new` is read from the file's column `old`.
+using ColumnMap = std::vector<std::pair<std::string, std::string>>;
+
+/// Parses "new=old,new2=old2" (spaces around names allowed). Throws ConfigError naming the
+/// offending entry and `what` (e.g. "--columns").
+ColumnMap parse_column_map(std::string_view text, std::string_view what = "--columns");
+
+class TimeSeries {
+ public:
+  std::filesystem::path source;         ///< the file it was read from (for messages)
+  std::vector<std::string> names;       ///< numeric columns (the `phase` text column excluded)
+  std::vector<std::vector<double>> columns;
+  std::vector<Phase> phases;            ///< from the `phase` column, run.json, or one "all" phase
+  std::vector<int> phase_index;         ///< per row: index into phases (-1: none)
+
+  [[nodiscard]] std::size_t rows() const { return columns.empty() ? 0 : columns.front().size(); }
+  [[nodiscard]] const std::vector<double>* find(std::string_view name) const;
+  /// The column, or ConfigError naming the file, the column and the columns that exist.
+  [[nodiscard]] const std::vector<double>& column(std::string_view name) const;
+  /// Adds or replaces a column (length must equal rows()).
+  void set_column(const std::string& name, std::vector<double> values);
+};
+
+/// Reads a CSV time series: header row of names, one row per sample, '#' comment lines
+/// ignored. `t` is required and must be strictly increasing; every numeric cell must parse and be
+/// finite (NaN/inf refused); a `phase` column (text) gives the phases (contiguous runs), else
+/// one phase "all" covers the record. `map` renames columns (new=old) after reading. Errors
+/// name file:line, the column and the row; all problems of the file are reported at once.
+TimeSeries read_timeseries_csv(const std::filesystem::path& file, const ColumnMap& map = {},
+                               std::size_t min_rows = 8);
+
+/// Replaces the phases by the `phases` list of a run.json ({name, t_start_s, t_end_s}).
+void apply_run_json_phases(TimeSeries& series, const std::filesystem::path& run_json);
+
+/// The C view of a TimeSeries for evaluator plugins; owns its pointer arrays (not copyable).
+class SeriesView {
+ public:
+  explicit SeriesView(const TimeSeries& series);
+  SeriesView(const SeriesView&) = delete;
+  SeriesView& operator=(const SeriesView&) = delete;
+  [[nodiscard]] const evtol_series_view& get() const { return view_; }
+
+ private:
+  std::vector<const char*> names_;
+  std::vector<const double*> cols_;
+  std::vector<const char*> phase_names_;
+  std::vector<double> t0_, t1_;
+  evtol_series_view view_{};
+};
+
+}  // namespace evtol::metrics
