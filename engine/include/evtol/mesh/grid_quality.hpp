@@ -1,0 +1,51 @@
+#pragma once
+// Grid quality of a tetrahedral grid: what `evtolsim mesh` reports in mesh_report.json and what
+// is checked before a grid is handed to the solver.
+#include <Eigen/Core>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "evtol/mesh/tet_mesh.hpp"
+
+namespace evtol::mesh {
+
+struct GridQuality {
+  long cells_total = 0;
+  std::map<std::string, long> cells_per_domain;
+  std::map<std::string, double> volume_per_domain_m3;
+  double min_spacing_m = 0.0;     ///< shortest edge
+  double max_spacing_m = 0.0;     ///< longest edge
+  double min_dihedral_deg = 0.0;
+  double max_dihedral_deg = 0.0;
+  /// Longest edge / (2 sqrt(6) inradius): 1 for the regular tetrahedron.
+  double max_aspect_ratio = 0.0;
+  /// Largest volume ratio of two cells sharing a face (1 = equal); 0 if not measured.
+  double max_volume_ratio = 0.0;
+  long inverted_cells = 0;    ///< signed volume <= 0
+  long degenerate_cells = 0;  ///< volume < 1e-9 * (longest edge)^3
+  long first_bad_cell = -1;   ///< input index of the first inverted or degenerate cell
+  Eigen::Vector3d first_bad_centroid_m = Eigen::Vector3d::Zero();
+};
+
+/// Geometry figures of the raw tets (before build_tet_mesh, which refuses inverted cells itself).
+GridQuality measure_grid(const RawTetMesh& raw);
+/// Fills max_volume_ratio from the face connectivity.
+void measure_neighbour_volume_ratio(const TetMesh& mesh, GridQuality& q);
+/// Throws RuntimeError naming `source`, the count and the first bad cell and where, if the grid has
+/// inverted or degenerate cells: such a grid is never handed to the solver.
+void require_valid_grid(const GridQuality& q, const std::string& source);
+
+/// How far the faces tagged `boundary` lie from the cylinder (hub, axis, radius, half-height).
+struct CylinderDeviation {
+  long faces = 0;
+  double max_node_radial_m = 0.0;      ///< max | |r_node| - R | over nodes on the lateral surface
+  double max_node_axial_m = 0.0;       ///< max over disk nodes of | |z| - hh |
+  double max_centroid_radial_m = 0.0;  ///< chord sag of lateral faces: R - |r_centroid|
+  double max_outside_m = 0.0;          ///< how far any node lies outside the closed cylinder
+};
+CylinderDeviation cylinder_deviation(const TetMesh& mesh, const std::string& boundary,
+                                     const Eigen::Vector3d& hub_m, const Eigen::Vector3d& axis,
+                                     double radius_m, double half_height_m);
+
+}  // namespace evtol::mesh

@@ -1,0 +1,142 @@
+// Tetrahedron quality measures. Dihedral angle between faces i, j of a tet: pi - angle between
+// their outward normals; inradius r = 3V / (sum of face areas) (e.g. Shewchuk, "What is a good
+// linear finite element?", 2002, §6).
+#include "evtol/mesh/grid_quality.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "evtol/core/error.hpp"
+
+namespace evtol::mesh {
+
+namespace {
+using Vec3 = Eigen::Vector3d;
+Vec3 node(const std::vector<double>& xyz, std::int32_t i) { return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}; }
+constexpr double kRadToDeg = 180.0 / M_PI;
+}  // namespace
+
+GridQuality measure_grid(const RawTetMesh& raw) {
+  GridQuality q;
+  const std::size_t n = raw.tets.size() / 4;
+  q.cells_total = static_cast<long>(n);
+  q.min_spacing_m = 1e300;
+  q.max_spacing_m = 0.0;
+  q.min_dihedral_deg = 180.0;
+  q.max_dihedral_deg = 0.0;
+  for (const auto& z : raw.zone_names) q.cells_per_domain[z] = 0;
+  for (std::size_t c = 0; c < n; ++c) {
+    Vec3 p[4];
+    for (int k = 0; k < 4; ++k) p[k] = node(raw.node_xyz, raw.tets[4 * c + k]);
+    const double vol = (p[1] - p[0]).dot((p[2] - p[0]).cross(p[3] - p[0])) / 6.0;
+    double h_max = 0.0, h_min = 1e300;
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) {
+        const double e = (p[a] - p[b]).norm();
+        h_max = std::max(h_max, e);
+        h_min = std::min(h_min, e);
+      }
+    q.min_spacing_m = std::min(q.min_spacing_m, h_min);
+    q.max_spacing_m = std::max(q.max_spacing_m, h_max);
+    const std::string& zone = raw.tet_zone.empty() || raw.zone_names.empty()
+                                  ? std::string("domain")
+                                  : raw.zone_names[raw.tet_zone[c]];
+    q.cells_per_domain[zone] += 1;
+    q.volume_per_domain_m3[zone] += vol;
+    const bool inverted = vol <= 0.0;
+    const bool degenerate = !inverted && vol < 1e-9 * h_max * h_max * h_max;
+    if (inverted || degenerate) {
+      (inverted ? q.inverted_cells : q.degenerate_cells) += 1;
+      if (q.first_bad_cell < 0) {
+        q.first_bad_cell = static_cast<long>(c);
+        q.first_bad_centroid_m = 0.25 * (p[0] + p[1] + p[2] + p[3]);
+      }
+      continue;
+    }
+    // Outward normals of the face opposite node k.
+    Vec3 nrm[4];
+    double area_sum = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      const Vec3& a = p[(k + 1) % 4];
+      const Vec3& b = p[(k + 2) % 4];
+      const Vec3& d = p[(k + 3) % 4];
+      Vec3 nv = (b - a).cross(d - a);
+      area_sum += 0.5 * nv.norm();
+      if (nv.dot(p[k] - a) > 0) nv = -nv;
+      nrm[k] = nv.normalized();
+    }
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) {
+        const double cosang = std::clamp(nrm[a].dot(nrm[b]), -1.0, 1.0);
+        const double dihedral = (M_PI - std::acos(cosang)) * kRadToDeg;
+        q.min_dihedral_deg = std::min(q.min_dihedral_deg, dihedral);
+        q.max_dihedral_deg = std::max(q.max_dihedral_deg, dihedral);
+      }
+    const double r_in = 3.0 * vol / area_sum;
+    q.max_aspect_ratio = std::max(q.max_aspect_ratio, h_max / (2.0 * std::sqrt(6.0) * r_in));
+  }
+  if (n == 0) q.min_spacing_m = q.min_dihedral_deg = 0.0;
+  return q;
+}
+
+void measure_neighbour_volume_ratio(const TetMesh& mesh, GridQuality& q) {
+  double worst = 1.0;
+  for (std::int32_t f = 0; f < mesh.n_interior_faces; ++f) {
+    const double a = mesh.cell_volume[mesh.face_owner[f]];
+    const double b = mesh.cell_volume[mesh.face_neighbour[f]];
+    worst = std::max(worst, std::max(a, b) / std::min(a, b));
+  }
+  q.max_volume_ratio = worst;
+}
+
+void require_valid_grid(const GridQuality& q, const std::string& source) {
+  if (q.inverted_cells == 0 && q.degenerate_cells == 0) return;
+  const Vec3& c = q.first_bad_centroid_m;
+  throw RuntimeError(fmt::format(
+      "grid {} is not handed to the solver: {} inverted and {} degenerate cell(s) (volume <= 0 or "
+      "< 1e-9 h^3); the first is cell {} at ({:.4g}, {:.4g}, {:.4g}) m. Re-mesh with a smaller "
+      "spacing near that point or check the surfaces there",
+      source, q.inverted_cells, q.degenerate_cells, q.first_bad_cell, c.x(), c.y(), c.z()));
+}
+
+CylinderDeviation cylinder_deviation(const TetMesh& mesh, const std::string& boundary,
+                                     const Vec3& hub_m, const Vec3& axis, double radius_m,
+                                     double half_height_m) {
+  CylinderDeviation d;
+  const int tag = mesh.boundary_index(boundary);
+  if (tag < 0) return d;
+  const Vec3 a = axis.normalized();
+  auto local = [&](const Vec3& x) {
+    const Vec3 r = x - hub_m;
+    const double z = r.dot(a);
+    return std::pair{(r - z * a).norm(), z};
+  };
+  const double tol = 1e-9 * radius_m;
+  for (std::int32_t b = mesh.boundary_tag_begin[tag]; b < mesh.boundary_tag_begin[tag + 1]; ++b) {
+    const std::int32_t f = mesh.n_interior_faces + b;
+    ++d.faces;
+    bool lateral = true;
+    for (int k = 0; k < 3; ++k) {
+      const auto [r, z] = local(node(mesh.node_xyz, mesh.face_nodes[3 * f + k]));
+      d.max_outside_m = std::max({d.max_outside_m, r - radius_m, std::abs(z) - half_height_m});
+      const bool on_disk = std::abs(std::abs(z) - half_height_m) <= 1e-6 * half_height_m + tol;
+      // A node belongs to the lateral surface unless it is strictly inside a disk.
+      if (on_disk && r < radius_m * (1.0 - 1e-6)) {
+        lateral = false;
+        d.max_node_axial_m = std::max(d.max_node_axial_m, std::abs(std::abs(z) - half_height_m));
+      } else if (!on_disk) {
+        d.max_node_radial_m = std::max(d.max_node_radial_m, std::abs(r - radius_m));
+      }
+    }
+    if (lateral) {
+      const Vec3 c(mesh.face_centroid[3 * f], mesh.face_centroid[3 * f + 1], mesh.face_centroid[3 * f + 2]);
+      d.max_centroid_radial_m = std::max(d.max_centroid_radial_m, radius_m - local(c).first);
+    }
+  }
+  return d;
+}
+
+}  // namespace evtol::mesh
