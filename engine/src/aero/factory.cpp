@@ -1,0 +1,47 @@
+#include <fmt/format.h>
+
+#include "evtol/aero/aero_model.hpp"
+#include "evtol/aero/rpm_model.hpp"
+#include "evtol/config/yaml_reader.hpp"
+#include "evtol/core/error.hpp"
+
+namespace evtol::aero {
+
+std::unique_ptr<AeroModel> make_aero_model(const config::AeroModelConfig& aero,
+                                           const config::VehicleConfig& vehicle) {
+  if (aero.type == "rpm") {
+    // Parameters of the control model: only the air density (default ISA sea level).
+    DiagnosticList diags;
+    double rho = 1.225;
+    const std::string text = aero.params_yaml.empty() ? std::string("{}") : aero.params_yaml;
+    auto doc = config::YamlDocument::load_string(text, aero.where.str() + " (aero.params)");
+    config::MapReader r = doc.root_map(diags);
+    r.optional("air_density_kg_m3", rho, config::Range::positive());
+    r.finish();
+    if (!diags.empty()) {
+      std::vector<Diagnostic> items;
+      for (Diagnostic d : diags.items()) {
+        d.where = aero.where;
+        d.key_path = "aero.params" + (d.key_path.empty() ? "" : "." + d.key_path);
+        items.push_back(std::move(d));
+      }
+      throw ConfigError(std::move(items));
+    }
+    std::vector<double> a, b;
+    for (const auto& rotor : vehicle.rotors) {
+      a.push_back(rotor.thrust_coeff_N_s2);
+      b.push_back(rotor.torque_coeff_N_m_s2);
+    }
+    return std::make_unique<RpmModel>(std::move(a), std::move(b), vehicle.drag_area_m2, rho);
+  }
+  if (aero.type == "cfd") {
+    throw ConfigError(aero.where, "aero.type",
+                      "aero.type 'cfd' is not available yet (the coupled CFD model comes with the "
+                      "coupled-simulation issue); use 'rpm' for the control model");
+  }
+  throw ConfigError(aero.where, "aero.type",
+                    fmt::format("unknown aerodynamic model '{}'; expected one of: rpm, cfd",
+                                aero.type));
+}
+
+}  // namespace evtol::aero

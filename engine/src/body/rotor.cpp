@@ -1,0 +1,72 @@
+#include "evtol/body/rotor.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace evtol::body {
+
+std::vector<RotorSpec> rotor_specs(const config::VehicleConfig& vehicle) {
+  std::vector<RotorSpec> out;
+  out.reserve(vehicle.rotors.size());
+  for (const auto& r : vehicle.rotors) {
+    RotorSpec s;
+    s.position_body_m = r.position_m;
+    s.axis_body = r.axis.normalized();
+    s.spin_direction = r.spin_direction >= 0 ? 1 : -1;
+    s.thrust_coeff_N_s2 = r.thrust_coeff_N_s2;
+    s.torque_coeff_N_m_s2 = r.torque_coeff_N_m_s2;
+    s.inertia_kg_m2 = r.inertia_kg_m2;
+    s.motor_time_constant_s = r.motor_time_constant_s;
+    s.omega_min_rad_s = r.omega_min_rad_s;
+    s.omega_max_rad_s = r.omega_max_rad_s;
+    s.omega_hover_rad_s = r.omega_hover_rad_s;
+    out.push_back(s);
+  }
+  return out;
+}
+
+MotorBank::MotorBank(std::span<const RotorSpec> rotors) {
+  for (const auto& r : rotors) {
+    tau_.push_back(r.motor_time_constant_s);
+    min_.push_back(r.omega_min_rad_s);
+    max_.push_back(std::max(r.omega_max_rad_s, r.omega_min_rad_s));
+    omega_.push_back(std::clamp(r.omega_hover_rad_s, min_.back(), max_.back()));
+    cmd_.push_back(omega_.back());
+  }
+}
+
+void MotorBank::set_command(std::span<const double> omega_cmd_rad_s) {
+  for (std::size_t i = 0; i < cmd_.size(); ++i)
+    cmd_[i] = std::clamp(omega_cmd_rad_s[i], min_[i], max_[i]);
+}
+
+void MotorBank::set_omega(std::span<const double> omega_rad_s) {
+  for (std::size_t i = 0; i < omega_.size(); ++i)
+    omega_[i] = std::clamp(omega_rad_s[i], min_[i], max_[i]);
+}
+
+// Exact solution of dω/dt = (ω_c − ω)/τ with ω_c constant: ω(h) = ω_c + (ω0 − ω_c) e^{−h/τ}.
+void MotorBank::omega_at(double h, std::span<double> out) const {
+  for (std::size_t i = 0; i < omega_.size(); ++i) {
+    if (tau_[i] <= 0.0) {
+      out[i] = cmd_[i];
+    } else {
+      out[i] = cmd_[i] + (omega_[i] - cmd_[i]) * std::exp(-h / tau_[i]);
+    }
+  }
+}
+
+void MotorBank::omega_dot_at(double h, std::span<double> out) const {
+  for (std::size_t i = 0; i < omega_.size(); ++i) {
+    out[i] = tau_[i] <= 0.0 ? 0.0 : (cmd_[i] - omega_[i]) / tau_[i] * std::exp(-h / tau_[i]);
+  }
+}
+
+void MotorBank::advance(double dt) {
+  for (std::size_t i = 0; i < omega_.size(); ++i) {
+    omega_[i] = tau_[i] <= 0.0 ? cmd_[i]
+                               : cmd_[i] + (omega_[i] - cmd_[i]) * std::exp(-dt / tau_[i]);
+  }
+}
+
+}  // namespace evtol::body

@@ -1,0 +1,130 @@
+#include "evtol/record/timeseries.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cstring>
+#include <fmt/format.h>
+#include <stdexcept>
+
+#include "evtol/core/error.hpp"
+
+namespace evtol::record {
+
+std::vector<std::string> timeseries_columns(std::size_t rotor_count) {
+  std::vector<std::string> c = {"t",        "phase",     "x",          "y",
+                                "z",        "vx",        "vy",         "vz",
+                                "ax",       "ay",        "az",         "ax_body",
+                                "ay_body",  "az_body",   "fx_body",    "fy_body",
+                                "fz_body",  "roll",      "pitch",      "yaw",
+                                "p",        "q",         "r",          "target_x",
+                                "target_y", "target_z",  "Fx",         "Fy",
+                                "Fz",       "thrust_total", "thrust_cmd_total"};
+  for (std::size_t i = 1; i <= rotor_count; ++i) {
+    c.push_back(fmt::format("omega_cmd_{}", i));
+    c.push_back(fmt::format("omega_{}", i));
+    c.push_back(fmt::format("thrust_{}", i));
+    c.push_back(fmt::format("torque_{}", i));
+  }
+  return c;
+}
+
+namespace {
+constexpr std::size_t kBufferBytes = 1 << 18;
+constexpr std::size_t kMaxFieldChars = 40;
+}  // namespace
+
+CsvTimeSeriesWriter::CsvTimeSeriesWriter(std::filesystem::path path, std::size_t flush_every_rows)
+    : path_(std::move(path)), buf_(kBufferBytes), flush_every_(std::max<std::size_t>(1, flush_every_rows)) {}
+
+CsvTimeSeriesWriter::~CsvTimeSeriesWriter() {
+  if (file_ != nullptr) {
+    flush_buffer();
+    std::fclose(file_);
+  }
+}
+
+void CsvTimeSeriesWriter::begin(std::span<const std::string> columns) {
+  file_ = std::fopen(path_.c_str(), "wb");
+  if (file_ == nullptr) {
+    throw RuntimeError(fmt::format("cannot write '{}': {}", path_.string(), std::strerror(errno)));
+  }
+  std::setvbuf(file_, nullptr, _IONBF, 0);  // our own buffer does the batching
+  std::string header;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (i) header += ',';
+    header += columns[i];
+  }
+  header += '\n';
+  // Room for the widest row: every field at its maximum width.
+  const std::size_t row_bytes = columns.size() * kMaxFieldChars + 64;
+  if (buf_.size() < 4 * row_bytes) buf_.resize(4 * row_bytes);
+  std::fwrite(header.data(), 1, header.size(), file_);
+  std::fflush(file_);
+}
+
+void CsvTimeSeriesWriter::row(std::span<const double> values, std::string_view phase) {
+  const std::size_t need = (values.size() + 1) * kMaxFieldChars + phase.size() + 8;
+  if (used_ + need > buf_.size()) flush_buffer();
+  char* p = buf_.data() + used_;
+  char* const end = buf_.data() + buf_.size();
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (i) *p++ = ',';
+    // 10 significant digits: well below the integration error, and compact.
+    p = std::to_chars(p, end, values[i], std::chars_format::general, 10).ptr;
+    if (i == 0) {
+      *p++ = ',';
+      std::memcpy(p, phase.data(), phase.size());
+      p += phase.size();
+    }
+  }
+  *p++ = '\n';
+  used_ = static_cast<std::size_t>(p - buf_.data());
+  ++rows_;
+  if (++since_flush_ >= flush_every_) flush_buffer();
+}
+
+void CsvTimeSeriesWriter::flush_buffer() {
+  if (file_ == nullptr || used_ == 0) return;
+  if (std::fwrite(buf_.data(), 1, used_, file_) != used_) {
+    used_ = 0;
+    throw RuntimeError(fmt::format("write to '{}' failed: {}", path_.string(), std::strerror(errno)));
+  }
+  used_ = 0;
+  since_flush_ = 0;
+}
+
+void CsvTimeSeriesWriter::end() {
+  if (file_ == nullptr) return;
+  flush_buffer();
+  std::fclose(file_);
+  file_ = nullptr;
+}
+
+void MemoryTimeSeries::reserve(std::size_t rows) {
+  for (auto& c : data_) c.reserve(rows);
+  phases_.reserve(rows);
+}
+
+void MemoryTimeSeries::begin(std::span<const std::string> columns) {
+  columns_.clear();
+  for (const auto& c : columns) {
+    if (c != "phase") columns_.push_back(c);
+  }
+  data_.assign(columns_.size(), {});
+  phases_.clear();
+}
+
+void MemoryTimeSeries::row(std::span<const double> values, std::string_view phase) {
+  for (std::size_t i = 0; i < data_.size() && i < values.size(); ++i) data_[i].push_back(values[i]);
+  phases_.emplace_back(phase);
+}
+
+const std::vector<double>& MemoryTimeSeries::column(std::string_view name) const {
+  for (std::size_t i = 0; i < columns_.size(); ++i) {
+    if (columns_[i] == name) return data_[i];
+  }
+  throw std::out_of_range(fmt::format("time series has no column '{}'", name));
+}
+
+}  // namespace evtol::record
