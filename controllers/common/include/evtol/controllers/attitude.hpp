@@ -30,8 +30,9 @@ inline Eigen::Quaterniond quat_from_rpy(const Eigen::Vector3d& rpy_rad) {
 
 /// Thrust vector inversion (Mellinger & Kumar, ICRA 2011; geometric form of PX4 ControlMath
 /// bodyzToAttitude, physics-reference §5.2), in our z-up frames: f = a_des − g_vec with
-/// g_vec = (0, 0, −g); thrust axis b_z = f/|f|; b_y = normalize(b_z × x_C) with
-/// x_C = (cos ψ, sin ψ, 0); b_x = b_y × b_z; R_des = [b_x b_y b_z]. Tilt compensation: the
+/// g_vec = (0, 0, −g); thrust axis b_z = f/|f|; b_x = normalize(y_C × b_z) with
+/// y_C = (−sin ψ, cos ψ, 0) (so the z-y-x yaw of R_des is exactly ψ); b_y = b_z × b_x;
+/// R_des = [b_x b_y b_z]. Tilt compensation: the
 /// thrust is T = m f·b_z(current), so the vertical force stays right while the attitude lags.
 inline ThrustAttitude invert_acceleration(const Eigen::Vector3d& acc_des_world_m_s2, double yaw_rad,
                                           double mass_kg, double gravity_m_s2,
@@ -39,11 +40,11 @@ inline ThrustAttitude invert_acceleration(const Eigen::Vector3d& acc_des_world_m
   Eigen::Vector3d f = acc_des_world_m_s2 + Eigen::Vector3d(0.0, 0.0, gravity_m_s2);
   if (f.norm() < 1e-6) f = Eigen::Vector3d(0.0, 0.0, 1e-6);
   const Eigen::Vector3d b_z = f.normalized();
-  const Eigen::Vector3d x_c(std::cos(yaw_rad), std::sin(yaw_rad), 0.0);
-  Eigen::Vector3d b_y = b_z.cross(x_c);
-  if (b_y.norm() < 1e-6) b_y = Eigen::Vector3d(-std::sin(yaw_rad), std::cos(yaw_rad), 0.0);
-  b_y.normalize();
-  const Eigen::Vector3d b_x = b_y.cross(b_z);
+  const Eigen::Vector3d y_c(-std::sin(yaw_rad), std::cos(yaw_rad), 0.0);
+  Eigen::Vector3d b_x = y_c.cross(b_z);
+  if (b_x.norm() < 1e-6) b_x = Eigen::Vector3d(std::cos(yaw_rad), std::sin(yaw_rad), 0.0);
+  b_x.normalize();
+  const Eigen::Vector3d b_y = b_z.cross(b_x);
   Eigen::Matrix3d r;
   r.col(0) = b_x;
   r.col(1) = b_y;
