@@ -1,0 +1,216 @@
+// End-to-end vehicle grids: `evtolsim mesh` on a small test vehicle made here (box body, two
+// flat-plate rotors, one of them tilted), then checks on what the solver will get: domain
+// volumes, sliding interfaces on their cylinders and non-matching, quality report, cache reuse,
+// refusal through the CLI, and a free-stream run with the Euler solver.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "evtol/core/io.hpp"
+#include "evtol/flow/solver.hpp"
+#include "evtol/mesh/grid_quality.hpp"
+#include "evtol/mesh/mesh_cache.hpp"
+#include "evtol/mesh/msh_io.hpp"
+#include "unit/mesh_gen/test_vehicle.hpp"
+
+namespace evtol::mesh {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using ::testing::HasSubstr;
+
+int run_cli(const std::string& args, const fs::path& log) {
+  const std::string cmd = std::string(EVTOL_CLI) + " " + args + " > " + log.string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+/// One grid shared by the tests of this file (meshing takes a few seconds).
+class MeshPipeline : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(testing_mesh::test_dir("pipeline"));
+    testing_mesh::TestVehicleSpec s;
+    s.rotors = {{"rotor_1", {-0.55, 0.0, 0.30}}, {"rotor_2", {0.55, 0.0, 0.30}, {0.2, 0.0, 1.0}}};
+    vehicle_ = new fs::path(testing_mesh::write_test_vehicle(*dir_ / "vehicle", s));
+    const auto t0 = std::chrono::steady_clock::now();
+    rc_ = run_cli("mesh " + vehicle_->string() + " --level coarse --out " + (*dir_ / "grid").string(),
+                  *dir_ / "mesh.log");
+    first_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    delete vehicle_;
+  }
+  static json report() { return json::parse(io::read_text_file(*dir_ / "grid" / "mesh_report.json")); }
+  static std::string log_text() { return io::read_text_file(*dir_ / "mesh.log"); }
+
+  static fs::path* dir_;
+  static fs::path* vehicle_;
+  static int rc_;
+  static double first_s_;
+};
+fs::path* MeshPipeline::dir_ = nullptr;
+fs::path* MeshPipeline::vehicle_ = nullptr;
+int MeshPipeline::rc_ = -1;
+double MeshPipeline::first_s_ = 0.0;
+
+TEST_F(MeshPipeline, WritesGridAndReport) {
+  ASSERT_EQ(rc_, 0) << log_text();
+  for (const char* f : {"grid.msh", "grid.vtu", "boundaries.vtu", "mesh_report.json"})
+    EXPECT_TRUE(fs::exists(*dir_ / "grid" / f)) << f;
+  const json r = report();
+  long sum = 0;
+  for (const auto& [name, n] : r.at("cells_per_domain").items()) sum += n.get<long>();
+  EXPECT_EQ(sum, r.at("cells_total").get<long>());
+  EXPECT_EQ(r.at("cells_per_domain").size(), 3u);
+  EXPECT_GT(r.at("cells_per_domain").at("domain_rotor_1").get<long>(), 500);
+  EXPECT_LT(r.at("cells_total").get<long>(), 400000);
+  EXPECT_GT(r.at("min_dihedral_deg").get<double>(), 0.5);
+  EXPECT_LT(r.at("max_dihedral_deg").get<double>(), 179.5);
+  EXPECT_GT(r.at("min_spacing_m").get<double>(), 0.0);
+  EXPECT_GT(r.at("max_spacing_m").get<double>(), r.at("min_spacing_m").get<double>());
+  EXPECT_GE(r.at("max_aspect_ratio").get<double>(), 1.0);
+  EXPECT_GE(r.at("max_volume_ratio").get<double>(), 1.0);
+  EXPECT_EQ(r.at("inverted_cells").get<long>(), 0);
+  EXPECT_EQ(r.at("level"), "coarse");
+  EXPECT_EQ(r.at("hash").get<std::string>().size(), 16u);
+  EXPECT_GT(r.at("wall_time_s").get<double>(), 0.0);
+}
+
+TEST_F(MeshPipeline, SubDomainVolumesSumToTheDomainVolume) {
+  ASSERT_EQ(rc_, 0) << log_text();
+  const json r = report();
+  double sum = 0.0;
+  for (const auto& [name, v] : r.at("volume_per_domain_m3").items()) sum += v.get<double>();
+  const double expected = r.at("farfield_volume_m3").get<double>() - r.at("body_volume_m3").get<double>() -
+                          r.at("blade_volume_m3").get<double>();
+  // The two sides of each cylinder are different inscribed polyhedra: they differ by at most the
+  // lateral area times the larger chord sag.
+  double tol = 1e-9 * expected;
+  for (const auto& rd : r.at("rotor_domains")) {
+    const double R = rd.at("radius_m"), hh = rd.at("half_height_m");
+    const double sag = std::max(rd.at("sliding").at("rotor").at("max_chord_sag_m").get<double>(),
+                                rd.at("sliding").at("body").at("max_chord_sag_m").get<double>());
+    tol += 2.0 * M_PI * R * 2.0 * hh * sag;
+    // Each rotor sub-domain: the cylinder minus its blades, within its own facet error.
+    const double v_rotor = r.at("volume_per_domain_m3").at(rd.at("domain").get<std::string>());
+    EXPECT_NEAR(v_rotor, M_PI * R * R * 2.0 * hh - 2 * 0.32 * 0.08 * 0.02, 2.0 * M_PI * R * 2.0 * hh * sag);
+  }
+  EXPECT_NEAR(sum, expected, tol);
+  EXPECT_GT(tol, 0.0);
+}
+
+TEST_F(MeshPipeline, SlidingFacesLieOnTheirCylindersAndDoNotMatch) {
+  ASSERT_EQ(rc_, 0) << log_text();
+  const json r = report();
+  const TetMesh grid = read_msh(*dir_ / "grid" / "grid.msh");
+  for (const auto& rd : r.at("rotor_domains")) {
+    const std::string name = rd.at("name");
+    const Eigen::Vector3d hub(rd["hub_m"][0], rd["hub_m"][1], rd["hub_m"][2]);
+    const Eigen::Vector3d axis(rd["axis"][0], rd["axis"][1], rd["axis"][2]);
+    const double R = rd.at("radius_m"), hh = rd.at("half_height_m");
+    const double h = r.at("params").at("h_interface_m");
+    std::set<std::tuple<long, long, long>> nodes[2];
+    int side_i = 0;
+    for (const std::string side : {"rotor", "body"}) {
+      const std::string tag = "sliding_" + name + "_" + side;
+      ASSERT_GE(grid.boundary_index(tag), 0) << tag;
+      const auto d = cylinder_deviation(grid, tag, hub, axis, R, hh);
+      EXPECT_GT(d.faces, 100) << tag;
+      EXPECT_LT(d.max_node_radial_m, 1e-6 * R) << tag;
+      EXPECT_LT(d.max_outside_m, 1e-6 * R) << tag;
+      // Chord sag of a facet of size ~h on radius R: R (1 - cos(h / 2R)) ~ h^2 / 8R (x4 margin).
+      EXPECT_LT(d.max_centroid_radial_m, 4.0 * h * h / (8.0 * R)) << tag;
+      const int t = grid.boundary_index(tag);
+      for (int b = grid.boundary_tag_begin[t]; b < grid.boundary_tag_begin[t + 1]; ++b)
+        for (int k = 0; k < 3; ++k) {
+          const int v = grid.face_nodes[3 * (grid.n_interior_faces + b) + k];
+          nodes[side_i].insert({std::lround(grid.node_xyz[3 * v] * 1e7), std::lround(grid.node_xyz[3 * v + 1] * 1e7),
+                                std::lround(grid.node_xyz[3 * v + 2] * 1e7)});
+        }
+      ++side_i;
+    }
+    // Non-matching: the two triangulations share (almost) no node positions.
+    std::size_t common = 0;
+    for (const auto& p : nodes[0]) common += nodes[1].count(p);
+    EXPECT_LT(common, nodes[0].size() / 10) << name;
+  }
+  for (const char* b : {"farfield", "wall_body", "wall_rotor_1", "wall_rotor_2"})
+    EXPECT_GE(grid.boundary_index(b), 0) << b;
+  EXPECT_TRUE(grid.tagged_interior_face.empty());  // the interfaces are not conformal
+}
+
+TEST_F(MeshPipeline, SecondCallReusesTheCachedGrid) {
+  ASSERT_EQ(rc_, 0) << log_text();
+  const auto before = fs::last_write_time(*dir_ / "grid" / "grid.msh");
+  GridRequest req;
+  req.vehicle_file = *vehicle_;
+  req.level = "coarse";
+  req.out_dir = *dir_ / "grid";
+  const GridResult res = make_grid(req);
+  EXPECT_TRUE(res.reused);
+  EXPECT_EQ(res.hash, report().at("hash").get<std::string>());
+  EXPECT_EQ(fs::last_write_time(*dir_ / "grid" / "grid.msh"), before);
+  // A different level or a changed surface file gives a different hash.
+  const auto v = config::load_vehicle(*vehicle_);
+  EXPECT_NE(grid_hash(v, resolve_meshing_params(v, "medium")), res.hash);
+  const fs::path copy = *dir_ / "vehicle_changed";
+  fs::create_directories(copy);
+  for (const char* f : {"vehicle.yaml", "body.stl", "blades.stl"})
+    fs::copy_file(dir_->string() + "/vehicle/" + f, copy / f, fs::copy_options::overwrite_existing);
+  EXPECT_EQ(grid_hash(config::load_vehicle(copy / "vehicle.yaml"), resolve_meshing_params(v, "coarse")), res.hash);
+  std::ofstream(copy / "blades.stl", std::ios::app) << " ";
+  EXPECT_NE(grid_hash(config::load_vehicle(copy / "vehicle.yaml"), resolve_meshing_params(v, "coarse")), res.hash);
+}
+
+TEST_F(MeshPipeline, FreeStreamIsPreserved) {
+  ASSERT_EQ(rc_, 0) << log_text();
+  const TetMesh grid = read_msh(*dir_ / "grid" / "grid.msh");
+  // Every boundary as far field with the free stream: a uniform state must stay uniform (this
+  // tests that the cells close, sum of face area vectors = 0, on the real grid).
+  flow::BoundaryCondition ff;
+  ff.type = flow::BcType::farfield;
+  ff.rho = 1.0;
+  ff.vel[0] = 0.3;
+  ff.vel[1] = 0.1;
+  ff.p = 1.0 / 1.4;
+  flow::SchemeOptions scheme;
+  flow::EulerSolver solver(grid, scheme, std::vector<flow::BoundaryCondition>(grid.boundary_names.size(), ff));
+  solver.set_primitive([&](const double*, double* w) {
+    w[0] = ff.rho;
+    w[1] = ff.vel[0];
+    w[2] = ff.vel[1];
+    w[3] = ff.vel[2];
+    w[4] = ff.p;
+  });
+  const std::vector<double> q0 = solver.q();
+  flow::TimeOptions t;
+  for (int s = 0; s < 5; ++s) solver.step(t);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < q0.size(); ++i) worst = std::max(worst, std::abs(solver.q()[i] - q0[i]));
+  EXPECT_LT(worst, 1e-10);
+}
+
+TEST_F(MeshPipeline, BrokenInputIsRefusedByTheCli) {
+  testing_mesh::TestVehicleSpec s;
+  s.rotors = {{"rotor_1", {-0.3, 0.0, 0.4}}, {"rotor_2", {0.5, 0.0, 0.4}}};
+  const fs::path d = testing_mesh::test_dir("pipeline_bad");
+  const fs::path v = testing_mesh::write_test_vehicle(d / "vehicle", s);
+  const int rc = run_cli("mesh " + v.string() + " --out " + (d / "grid").string(), d / "log");
+  EXPECT_EQ(rc, 2);
+  const std::string text = io::read_text_file(d / "log");
+  EXPECT_THAT(text, HasSubstr("vehicle.yaml:"));
+  EXPECT_THAT(text, HasSubstr("the rotor sub-domains of 'rotor_1' and 'rotor_2' overlap"));
+  EXPECT_FALSE(fs::exists(d / "grid" / "grid.msh"));
+}
+
+}  // namespace
+}  // namespace evtol::mesh
