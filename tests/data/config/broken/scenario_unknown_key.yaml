@@ -1,0 +1,13 @@
+# Broken on purpose: misspelt top-level and nested keys
+name: test_hop_pid
+vehicle: ../valid/vehicle.yaml
+route: ../valid/route.yaml
+plugin_paths: []
+controller: {type: hover_hold, params: {kp_z: 2.0, target_m: [0, 0, 1]}}
+aero: {type: rpm, params: {}}
+initial: {position_m: [0, 0, 0], velocity_m_s: [0, 0, 0], attitude_rpy_rad: [0, 0, 0], omega_body_rad_s: [0, 0, 0], rotors_at_hover: true}
+constraint: {type: fixed_attitude, attitude_rpy_rad: [0, -0.2618, 0]}
+time: {dt_s: 0.001, control_dt_s: 0.0, record_dt_s: 0.002, t_end_s: 20}
+stop: {on_route_complete: true, settle_s: 1.0}
+metric: [{type: smoothness, params: {}}, {type: efficiency}]
+output: {timeseries: true, report: true, plots: false}
