@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "evtol/core/error.hpp"
+#include "evtol/flow/rrk.hpp"
 
 namespace evtol::flow {
 
@@ -28,6 +29,9 @@ inline double venkat_phi(double dplus, double dminus, double eps2) {
 }
 
 }  // namespace
+
+void set_num_threads(int n) { omp_set_num_threads(std::max(1, n)); }
+int num_threads() { return omp_get_max_threads(); }
 
 EulerSolver::EulerSolver(const mesh::TetMesh& mesh, SchemeOptions scheme, std::vector<BoundaryCondition> bcs)
     : mesh_(mesh), scheme_(scheme), bc_(std::move(bcs)) {
@@ -522,20 +526,9 @@ StepInfo EulerSolver::step(const TimeOptions& opt) {
       // q += [2 g1 (g1,g3) - g3 (g1,g1)] / (g3,g3), g3 = 2 g1 - g2, scalar products per cell
 #pragma omp parallel for schedule(static)
       for (int c = 0; c < nc_; ++c) {
-        double g11 = 0, g13 = 0, g33 = 0, g3[5];
-        for (int v = 0; v < 5; ++v) {
-          const size_t i = 5 * sz(c) + v;
-          g3[v] = 2.0 * g1[i] - g2[i];
-          g11 += g1[i] * g1[i];
-          g13 += g1[i] * g3[v];
-          g33 += g3[v] * g3[v];
-        }
-        if (g33 > 1e-300) {
-          const double i33 = 1.0 / g33;
-          for (int v = 0; v < 5; ++v) q[5 * sz(c) + v] += (2.0 * g1[5 * sz(c) + v] * g13 - g3[v] * g11) * i33;
-        } else {
-          for (int v = 0; v < 5; ++v) q[5 * sz(c) + v] += g1[5 * sz(c) + v];
-        }
+        double dq[5];
+        rational_rk2_increment(g1 + 5 * sz(c), g2 + 5 * sz(c), 5, dq);
+        for (int v = 0; v < 5; ++v) q[5 * sz(c) + v] += dq[v];
       }
       check_state_or_throw(q);
       info.inner_iterations = it + 1;

@@ -421,6 +421,17 @@ TetMesh build_tet_mesh(RawTetMesh raw, const std::string& source, const BuildOpt
   return m;
 }
 
+namespace {
+/// Sign of the volume of the Kuhn tet (0, e_a, e_a+e_b, e_a+e_b+e_c): the sign of the permutation.
+int kuhn_sign(const int* pm) {
+  int inv = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = i + 1; j < 3; ++j)
+      if (pm[i] > pm[j]) ++inv;
+  return inv % 2 == 0 ? 1 : -1;
+}
+}  // namespace
+
 RawTetMesh make_box_tets(const BoxSpec& spec) {
   RawTetMesh r;
   const int nx = spec.n[0], ny = spec.n[1], nz = spec.n[2];
@@ -457,7 +468,7 @@ RawTetMesh make_box_tets(const BoxSpec& spec) {
             ++c[pm[s]];
             t[s + 1] = nid(c[0], c[1], c[2]);
           }
-          if (signed_volume(r.node_xyz.data(), t) < 0) std::swap(t[2], t[3]);
+          if (kuhn_sign(pm) < 0) std::swap(t[2], t[3]);  // orientation of the unperturbed lattice
           r.tets.insert(r.tets.end(), t, t + 4);
         }
   r.tet_zone.assign(r.tets.size() / 4, 0);

@@ -21,6 +21,10 @@ namespace evtol::flow {
 
 enum class Limiter { none, barth_jespersen, venkatakrishnan };
 
+/// OpenMP threads used by the flow loops (wraps omp_set_num_threads / omp_get_max_threads).
+void set_num_threads(int n);
+int num_threads();
+
 struct SchemeOptions {
   double gamma = 1.4;
   int order = 2;  ///< 1: piecewise constant; 2: MUSCL

@@ -1,0 +1,229 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "evtol/core/error.hpp"
+#include "evtol/flow/euler.hpp"
+#include "evtol/flow/rrk.hpp"
+#include "evtol/flow/solver.hpp"
+
+using namespace evtol;
+using namespace evtol::flow;
+
+TEST(RoeFlux, ConsistentWithPhysicalFlux) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int t = 0; t < 200; ++t) {
+    const double w[5] = {1.0 + 0.5 * u(rng), u(rng), u(rng), u(rng), 1.0 + 0.5 * u(rng)};
+    double n[3] = {u(rng), u(rng), u(rng)};
+    const double m = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (double& x : n) x /= m;
+    const double vg = 0.3 * u(rng);
+    for (auto sc : {EntropyFixScaling::none, EntropyFixScaling::constant, EntropyFixScaling::sound_speed,
+                    EntropyFixScaling::spectral_radius}) {
+      EntropyFix fix;
+      fix.scaling = sc;
+      double F[5], P[5];
+      roe_flux(w, w, n, vg, 1.4, fix, F);
+      physical_flux(w, n, vg, 1.4, P);
+      for (int k = 0; k < 5; ++k) EXPECT_NEAR(F[k], P[k], 1e-13) << "component " << k;
+    }
+  }
+}
+
+TEST(RoeFlux, ConservativeAndAntisymmetric) {
+  // F(l, r; n) = -F(r, l; -n): the flux leaving one cell enters the other
+  const double wl[5] = {1.0, 0.3, -0.2, 0.1, 1.0}, wr[5] = {0.125, -0.1, 0.05, 0.2, 0.1};
+  const double n[3] = {0.6, 0.0, 0.8}, mn[3] = {-0.6, -0.0, -0.8};
+  EntropyFix fix;
+  double F1[5], F2[5];
+  roe_flux(wl, wr, n, 0.1, 1.4, fix, F1);
+  roe_flux(wr, wl, mn, -0.1, 1.4, fix, F2);
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(F1[k], -F2[k], 1e-14);
+}
+
+TEST(RoeFlux, ExactForAStationaryContactAndShock) {
+  // Roe's solver resolves an isolated stationary contact exactly: flux = p n only (no mass flux)
+  const double wl[5] = {1.0, 0, 0, 0, 1.0}, wr[5] = {0.5, 0, 0, 0, 1.0};
+  const double n[3] = {1, 0, 0};
+  EntropyFix fix;
+  fix.scaling = EntropyFixScaling::none;
+  double F[5];
+  roe_flux(wl, wr, n, 0.0, 1.4, fix, F);
+  EXPECT_NEAR(F[0], 0.0, 1e-15);
+  EXPECT_NEAR(F[1], 1.0, 1e-15);
+  EXPECT_NEAR(F[4], 0.0, 1e-15);
+}
+
+TEST(EntropyFix, HartenFormula) {
+  const double d = 0.3;
+  EXPECT_DOUBLE_EQ(harten_abs(0.5, d), 0.5);
+  EXPECT_DOUBLE_EQ(harten_abs(-0.5, d), 0.5);
+  EXPECT_DOUBLE_EQ(harten_abs(0.0, d), d / 2);                      // (0 + d^2)/(2d)
+  EXPECT_DOUBLE_EQ(harten_abs(0.1, d), (0.01 + 0.09) / 0.6);        // (l^2 + d^2)/(2d)
+  EXPECT_NEAR(harten_abs(d - 1e-12, d), d, 1e-11);                  // continuous at |l| = d
+  for (double l = -1; l <= 1; l += 0.01) EXPECT_GE(harten_abs(l, d), std::abs(l) - 1e-15);
+}
+
+TEST(EntropyFix, ScalingsChangeOnlyNearSonicOrStagnation) {
+  // supersonic face state: no eigenvalue is small, so the fix changes nothing for any scaling
+  const double wl[5] = {1.0, 3.0, 0, 0, 0.7}, wr[5] = {0.9, 2.9, 0, 0, 0.6};
+  const double n[3] = {1, 0, 0};
+  EntropyFix none;
+  none.scaling = EntropyFixScaling::none;
+  EntropyFix fixc;
+  fixc.scaling = EntropyFixScaling::constant;
+  double F0[5], F1[5];
+  roe_flux(wl, wr, n, 0, 1.4, none, F0);
+  roe_flux(wl, wr, n, 0, 1.4, fixc, F1);
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(F0[k], F1[k], 1e-14);
+  // transonic rarefaction: the fix adds dissipation
+  const double tl[5] = {1.0, 0.8, 0, 0, 1.0}, tr[5] = {0.5, 1.3, 0, 0, 0.4};
+  roe_flux(tl, tr, n, 0, 1.4, none, F0);
+  roe_flux(tl, tr, n, 0, 1.4, fixc, F1);
+  EXPECT_GT(std::abs(F0[0] - F1[0]), 1e-4);
+}
+
+TEST(RationalRk, AmplificationFactorIsTrapezoidal) {
+  // f = lambda q, z = lambda dtau: q_new / q = (1 + z/2)/(1 - z/2) (physics-reference §2.5)
+  const double expected[4][2] = {{-0.1, 0.904762}, {-1.0, 1.0 / 3.0}, {-10.0, -0.666667}, {-100.0, -0.960784}};
+  for (const auto& e : expected) {
+    const double z = e[0];
+    for (double q0 : {1.0, -2.5, 1e-3}) {
+      const double g1 = z * q0;
+      const double g2 = z * (q0 + 0.5 * g1);
+      double dq;
+      rational_rk2_increment(&g1, &g2, 1, &dq);
+      const double amp = (q0 + dq) / q0;
+      EXPECT_NEAR(amp, (1 + z / 2) / (1 - z / 2), 1e-12);
+      EXPECT_NEAR(amp, e[1], 1e-6);
+    }
+  }
+  // vector case with a common scalar z: the same factor per component
+  const double z = -3.0, q[3] = {1.0, 2.0, -0.5};
+  double g1[3], g2[3], dq[3];
+  for (int i = 0; i < 3; ++i) {
+    g1[i] = z * q[i];
+    g2[i] = z * (q[i] + 0.5 * g1[i]);
+  }
+  rational_rk2_increment(g1, g2, 3, dq);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR((q[i] + dq[i]) / q[i], (1 + z / 2) / (1 - z / 2), 1e-12);
+}
+
+namespace {
+mesh::TetMesh perturbed_box(int n, double perturb) {
+  mesh::BoxSpec b;
+  b.n[0] = b.n[1] = b.n[2] = n;
+  b.perturb = perturb;
+  b.seed = 5;
+  return mesh::build_tet_mesh(mesh::make_box_tets(b), "unit box");
+}
+}  // namespace
+
+TEST(Gradient, LeastSquaresExactForLinearFields) {
+  const mesh::TetMesh m = perturbed_box(5, 0.15);
+  EulerSolver s(m, SchemeOptions{}, std::vector<BoundaryCondition>(m.boundary_names.size()));
+  const double a[5][4] = {{1, 0.1, 0.2, 0.3}, {0.5, -1, 2, 0}, {0, 0, 0, 1}, {3, 1, 1, 1}, {2, -0.5, 0.25, 4}};
+  auto lin = [&](const double* x, double* w) {
+    for (int v = 0; v < 5; ++v) w[v] = a[v][0] + a[v][1] * x[0] + a[v][2] * x[1] + a[v][3] * x[2];
+  };
+  std::vector<double> w(5 * static_cast<std::size_t>(m.n_cells())), wb(5 * static_cast<std::size_t>(m.n_boundary_faces()));
+  std::vector<double> g(15 * static_cast<std::size_t>(m.n_cells()));
+  for (int c = 0; c < m.n_cells(); ++c) lin(&m.cell_centroid[3 * c], &w[5 * c]);
+  for (int b = 0; b < m.n_boundary_faces(); ++b) lin(&m.face_centroid[3 * (m.n_interior_faces + b)], &wb[5 * b]);
+  s.least_squares_gradient(w.data(), wb.data(), g.data());
+  double err = 0;
+  for (int c = 0; c < m.n_cells(); ++c)
+    for (int v = 0; v < 5; ++v)
+      for (int k = 0; k < 3; ++k) err = std::max(err, std::abs(g[15 * c + 3 * v + k] - a[v][1 + k]));
+  EXPECT_LT(err, 1e-11);
+}
+
+TEST(Limiter, ReconstructionStaysWithinNeighbourBounds) {
+  const mesh::TetMesh m = perturbed_box(5, 0.15);
+  for (Limiter lim : {Limiter::barth_jespersen, Limiter::venkatakrishnan}) {
+    SchemeOptions sch;
+    sch.limiter = lim;
+    sch.venkat_k = 0.0;  // eps = 0: the bound holds strictly for Venkatakrishnan too
+    EulerSolver s(m, sch, std::vector<BoundaryCondition>(m.boundary_names.size()));
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(0.5, 1.5);
+    std::vector<double> w(5 * static_cast<std::size_t>(m.n_cells())), wb(5 * static_cast<std::size_t>(m.n_boundary_faces()));
+    for (double& x : w) x = u(rng);
+    for (double& x : wb) x = u(rng);
+    std::vector<double> g(15 * static_cast<std::size_t>(m.n_cells())), psi(5 * static_cast<std::size_t>(m.n_cells()));
+    s.least_squares_gradient(w.data(), wb.data(), g.data());
+    s.compute_limiter(w.data(), wb.data(), g.data(), psi.data());
+    int limited = 0;
+    for (int c = 0; c < m.n_cells(); ++c) {
+      for (int v = 0; v < 5; ++v) {
+        const double p = psi[5 * c + v];
+        EXPECT_GE(p, 0.0);
+        EXPECT_LE(p, 1.0 + 1e-15);
+        if (p < 1) ++limited;
+        double lo = w[5 * c + v], hi = lo;
+        for (int k = 0; k < 4; ++k) {
+          const int nb = m.cell_nbr[4 * c + k];
+          const double wn = nb >= 0 ? w[5 * nb + v] : wb[5 * (-nb - 1) + v];
+          lo = std::min(lo, wn);
+          hi = std::max(hi, wn);
+        }
+        for (int k = 0; k < 4; ++k) {
+          const double* xf = &m.face_centroid[3 * m.cell_face[4 * c + k]];
+          const double* xc = &m.cell_centroid[3 * c];
+          double d = 0;
+          for (int j = 0; j < 3; ++j) d += g[15 * c + 3 * v + j] * (xf[j] - xc[j]);
+          const double wf = w[5 * c + v] + p * d;
+          EXPECT_GE(wf, lo - 1e-12);
+          EXPECT_LE(wf, hi + 1e-12);
+        }
+      }
+    }
+    EXPECT_GT(limited, m.n_cells());  // a random field must be limited in many cells
+  }
+}
+
+TEST(Solver, StopsOnNegativePressureNamingTheCell) {
+  const mesh::TetMesh m = perturbed_box(3, 0.0);
+  EulerSolver s(m, SchemeOptions{}, std::vector<BoundaryCondition>(m.boundary_names.size()));
+  s.set_primitive([](const double* x, double* w) {
+    w[0] = 1;
+    w[1] = w[2] = w[3] = 0;
+    w[4] = x[0] + x[1] + x[2] > 2.5 ? -0.1 : 1.0;
+  });
+  const auto q_before = s.q();
+  try {
+    s.step(TimeOptions{});
+    FAIL() << "no PhysicsError";
+  } catch (const PhysicsError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("step 1"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("cell"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("p = -0.1"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("x = ("), std::string::npos) << msg;
+  }
+  EXPECT_EQ(s.q(), q_before);  // the last good state is kept
+}
+
+TEST(Solver, DeterministicAcrossThreadCounts) {
+  const mesh::TetMesh m = perturbed_box(4, 0.1);
+  auto run = [&](int threads) {
+    EulerSolver s(m, SchemeOptions{}, std::vector<BoundaryCondition>(m.boundary_names.size()));
+    s.set_primitive([](const double* x, double* w) {
+      w[0] = 1 + 0.2 * x[0];
+      w[1] = 0.1;
+      w[2] = w[3] = 0;
+      w[4] = 1 + 0.5 * std::sin(6 * x[1]);
+    });
+    set_num_threads(threads);
+    for (int i = 0; i < 3; ++i) s.step(TimeOptions{});
+    return s.q();
+  };
+  const int saved = num_threads();
+  const auto a = run(1), b = run(2), c = run(3);
+  set_num_threads(saved);
+  EXPECT_EQ(a, b);  // bitwise: no reduction order depends on the thread count
+  EXPECT_EQ(a, c);
+}
