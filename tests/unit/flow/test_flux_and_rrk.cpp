@@ -191,7 +191,7 @@ TEST(Solver, StopsOnNegativePressureNamingTheCell) {
   s.set_primitive([](const double* x, double* w) {
     w[0] = 1;
     w[1] = w[2] = w[3] = 0;
-    w[4] = x[0] + x[1] + x[2] > 2.5 ? -0.1 : 1.0;
+    w[4] = x[0] + x[1] + x[2] > 2.4 ? -0.1 : 1.0;
   });
   const auto q_before = s.q();
   try {
