@@ -1,5 +1,6 @@
 #include "evtol/body/mixer.hpp"
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <algorithm>
