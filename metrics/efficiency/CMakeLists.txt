@@ -1,0 +1,2 @@
+# The built-in 'efficiency' metric evaluator (class in metrics/common, shared with tests and authors).
+evtol_add_plugin(efficiency KIND metric SOURCES plugin.cpp LINK_LIBS evtol::metrics_common)
