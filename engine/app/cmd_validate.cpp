@@ -98,8 +98,8 @@ void setup_validate(CLI::App& root, CommandContext& ctx) {
       total_errors += diags.size();
       std::fflush(stdout);
       std::fprintf(stderr, "FAILED %s (%s): %zu error%s\n", file.c_str(),
-                  kind.empty() ? "unknown kind" : kind.c_str(), diags.size(),
-                  diags.size() == 1 ? "" : "s");
+                   kind.empty() ? "unknown kind" : kind.c_str(), diags.size(),
+                   diags.size() == 1 ? "" : "s");
       // In file and line order (unknown keys are found last, when a mapping is finished).
       std::vector<Diagnostic> items = diags.items();
       std::stable_sort(items.begin(), items.end(), [](const Diagnostic& a, const Diagnostic& b) {

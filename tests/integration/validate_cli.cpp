@@ -71,8 +71,8 @@ TEST(ValidateCli, ShippedInputsAreValid) {
 }
 
 TEST(ValidateCli, OwnValidInputsAreValidWithTheirKinds) {
-  const Result r = run_validate({kData / "valid/vehicle.yaml", kData / "valid/route.yaml",
-                                 kData / "valid/scenario.yaml"});
+  const Result r = run_validate(
+      {kData / "valid/vehicle.yaml", kData / "valid/route.yaml", kData / "valid/scenario.yaml"});
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("OK " + (kData / "valid/vehicle.yaml").string() + " (vehicle)"));
   EXPECT_THAT(r.output, HasSubstr("OK " + (kData / "valid/route.yaml").string() + " (route)"));

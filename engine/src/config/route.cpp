@@ -42,8 +42,8 @@ RouteConfig read_route(MapReader& r, const fs::path& file) {
       const double len = (wp.position_world_m - route.waypoints[i - 1].position_world_m).norm();
       if (!(len > 1e-9)) {
         w.error("position_m", "zero-length segment: waypoint " + std::to_string(i) +
-                                  " is at the same position as waypoint " +
-                                  std::to_string(i - 1) + " " + fmt_vec(wp.position_world_m));
+                                  " is at the same position as waypoint " + std::to_string(i - 1) +
+                                  " " + fmt_vec(wp.position_world_m));
       }
     }
     w.finish();

@@ -45,7 +45,8 @@ YAML::Node plugin_node(const PluginRequest& p) {
 
 std::string abs_str(const fs::path& p) { return fs::absolute(p).lexically_normal().string(); }
 
-std::string build_resolved_yaml(const ScenarioConfig& s, const std::vector<std::string>& overrides) {
+std::string build_resolved_yaml(const ScenarioConfig& s,
+                                const std::vector<std::string>& overrides) {
   using detail::num;
   using detail::vec3;
   YAML::Node n;
@@ -219,9 +220,8 @@ ScenarioConfig load_scenario(const fs::path& file, const std::vector<std::string
     time->optional("t_end_s", s.time.t_end_s, Range::positive());
     if (dt_ok && (rec_ok || !time->has("record_dt_s")) && s.time.record_dt_s < s.time.dt_s) {
       time->error(time->has("record_dt_s") ? "record_dt_s" : "dt_s",
-                  "record_dt_s (" + fmt_num(s.time.record_dt_s) +
-                      " s) must be >= dt_s (" + fmt_num(s.time.dt_s) +
-                      " s): samples are taken at physics steps");
+                  "record_dt_s (" + fmt_num(s.time.record_dt_s) + " s) must be >= dt_s (" +
+                      fmt_num(s.time.dt_s) + " s): samples are taken at physics steps");
     }
     if (dt_ok && s.time.control_dt_s > 0 && s.time.control_dt_s < s.time.dt_s) {
       time->error("control_dt_s", "control_dt_s (" + fmt_num(s.time.control_dt_s) +
@@ -233,8 +233,8 @@ ScenarioConfig load_scenario(const fs::path& file, const std::vector<std::string
 
   s.stop.on_route_complete = s.route.has_value() || (is_resolved && r.has("route"));
   if (auto stop = r.optional_map("stop")) {
-    if (stop->optional("on_route_complete", s.stop.on_route_complete) &&
-        s.stop.on_route_complete && !r.has("route")) {
+    if (stop->optional("on_route_complete", s.stop.on_route_complete) && s.stop.on_route_complete &&
+        !r.has("route")) {
       stop->error("on_route_complete",
                   "on_route_complete is true but the scenario names no route; add route: or set "
                   "on_route_complete: false");

@@ -92,8 +92,8 @@ std::vector<MeshRef> read_meshes(MapReader& parent, std::string_view key) {
 /// One rotor property, given either in the rotor or in rotor_defaults.
 template <class T>
 struct Field {
-  bool present = false;        ///< the key was there (valid or not)
-  std::optional<T> value;      ///< set when present and valid
+  bool present = false;    ///< the key was there (valid or not)
+  std::optional<T> value;  ///< set when present and valid
   SourceLocation where;
   std::string path;
 };
@@ -238,9 +238,9 @@ VehicleConfig read_vehicle(MapReader& r, const fs::path& file) {
     }
     rr.optional("name", rot.name);
     if (auto [it, fresh] = index_of.emplace(rot.name, i); !fresh) {
-      rr.error(rr.has("name") ? "name" : "",
-               "duplicate rotor name '" + rot.name + "' (also rotors[" +
-                   std::to_string(it->second) + "]); rotor names must be unique");
+      rr.error(rr.has("name") ? "name" : "", "duplicate rotor name '" + rot.name +
+                                                 "' (also rotors[" + std::to_string(it->second) +
+                                                 "]); rotor names must be unique");
     }
     bool complete = true;
     complete &= rr.required("position_m", rot.position_m);
@@ -261,8 +261,8 @@ VehicleConfig read_vehicle(MapReader& r, const fs::path& file) {
     rr.optional("coaxial_partner", partner_names[i]);
 
     const RotorFields own = read_rotor_fields(rr);
-    rot.diameter_m = pick(own.diameter_m, defaults.diameter_m, rr, "diameter_m", complete)
-                         .value.value_or(0.0);
+    rot.diameter_m =
+        pick(own.diameter_m, defaults.diameter_m, rr, "diameter_m", complete).value.value_or(0.0);
     rot.blade_count =
         pick(own.blade_count, defaults.blade_count, rr, "blade_count", complete).value.value_or(2);
     rot.thrust_coeff_N_s2 =
@@ -273,9 +273,9 @@ VehicleConfig read_vehicle(MapReader& r, const fs::path& file) {
             .value.value_or(0.0);
     rot.inertia_kg_m2 =
         pick(own.inertia, defaults.inertia, rr, "inertia_kg_m2", complete).value.value_or(0.0);
-    rot.motor_time_constant_s = pick(own.time_constant, defaults.time_constant, rr,
-                                     "motor_time_constant_s", complete)
-                                    .value.value_or(0.0);
+    rot.motor_time_constant_s =
+        pick(own.time_constant, defaults.time_constant, rr, "motor_time_constant_s", complete)
+            .value.value_or(0.0);
     const auto& wmin = pick(own.omega_min, defaults.omega_min, rr, "omega_min_rad_s", complete);
     const auto& wmax = pick(own.omega_max, defaults.omega_max, rr, "omega_max_rad_s", complete);
     const auto& whov =
@@ -286,16 +286,15 @@ VehicleConfig read_vehicle(MapReader& r, const fs::path& file) {
     if (wmin.value && wmax.value && whov.value &&
         !(*wmin.value < *whov.value && *whov.value < *wmax.value)) {
       // All three from rotor_defaults: one error for the defaults, not one per rotor.
-      const bool from_defaults = !own.omega_min.present && !own.omega_max.present &&
-                                 !own.omega_hover.present;
+      const bool from_defaults =
+          !own.omega_min.present && !own.omega_max.present && !own.omega_hover.present;
       if (!from_defaults || !speed_order_reported) {
-        diags.add(whov.where, whov.path,
-                  "rotor speeds must satisfy omega_min_rad_s < omega_hover_rad_s < "
-                  "omega_max_rad_s, got " +
-                      fmt_num(*wmin.value) + " < " + fmt_num(*whov.value) + " < " +
-                      fmt_num(*wmax.value) +
-                      (from_defaults ? std::string(" (rotor_defaults)")
-                                     : " (rotor '" + rot.name + "')"));
+        diags.add(
+            whov.where, whov.path,
+            "rotor speeds must satisfy omega_min_rad_s < omega_hover_rad_s < "
+            "omega_max_rad_s, got " +
+                fmt_num(*wmin.value) + " < " + fmt_num(*whov.value) + " < " + fmt_num(*wmax.value) +
+                (from_defaults ? std::string(" (rotor_defaults)") : " (rotor '" + rot.name + "')"));
       }
       speed_order_reported |= from_defaults;
     }
@@ -343,21 +342,24 @@ VehicleConfig read_vehicle(MapReader& r, const fs::path& file) {
     }
   }
 
-  // Hover must be reachable: sum_i A_i ω_max,i² (axis_i · z_body) > m g (T = A ω², paper §2 "Mixing Algorithm").
+  // Hover must be reachable: sum_i A_i ω_max,i² (axis_i · z_body) > m g (T = A ω², paper §2 "Mixing
+  // Algorithm").
   if (mass_ok && rotors_complete && !v.rotors.empty()) {
     const double weight_N = v.mass_kg * kGravity_m_s2;
     double max_lift_N = 0.0, hover_lift_N = 0.0;
     for (const auto& rot : v.rotors) {
-      max_lift_N += rot.thrust_coeff_N_s2 * rot.omega_max_rad_s * rot.omega_max_rad_s * rot.axis.z();
+      max_lift_N +=
+          rot.thrust_coeff_N_s2 * rot.omega_max_rad_s * rot.omega_max_rad_s * rot.axis.z();
       hover_lift_N +=
           rot.thrust_coeff_N_s2 * rot.omega_hover_rad_s * rot.omega_hover_rad_s * rot.axis.z();
     }
     if (max_lift_N <= weight_N) {
       r.error("rotors", "hover is unreachable: at omega_max_rad_s the rotors give at most " +
-                            fmt_num(max_lift_N) + " N of vertical thrust (sum of A ω_max² axis_z), "
-                            "but m·g = " + fmt_num(weight_N) + " N; short by " +
-                            fmt_num(weight_N - max_lift_N) + " N (" +
-                            fmt_num(100.0 * (weight_N - max_lift_N) / weight_N) + " %)");
+                            fmt_num(max_lift_N) +
+                            " N of vertical thrust (sum of A ω_max² axis_z), "
+                            "but m·g = " +
+                            fmt_num(weight_N) + " N; short by " + fmt_num(weight_N - max_lift_N) +
+                            " N (" + fmt_num(100.0 * (weight_N - max_lift_N) / weight_N) + " %)");
     } else if (diags.size() == errors_before &&
                std::fabs(hover_lift_N - weight_N) > 0.05 * weight_N) {
       const auto w = r.where("rotors");
@@ -377,8 +379,8 @@ VehicleConfig read_vehicle(MapReader& r, const fs::path& file) {
       } else if (kind == "null") {
         v.controller_defaults_yaml[k] = "{}";
       } else {
-        cd->error(k, "expected a mapping of parameters for controller plugin '" + k + "', got a " +
-                         kind);
+        cd->error(
+            k, "expected a mapping of parameters for controller plugin '" + k + "', got a " + kind);
       }
     }
     cd->finish();

@@ -38,7 +38,7 @@ TEST(VehicleLoader, ValidQuadLoadsWithDefaultsMerged) {
   EXPECT_EQ(v.rotors[1].spin_direction, -1);
   EXPECT_DOUBLE_EQ(v.rotors[0].thrust_coeff_N_s2, 1.96e-5);
   EXPECT_DOUBLE_EQ(v.rotors[0].diameter_m, 0.25);
-  EXPECT_DOUBLE_EQ(v.rotors[3].diameter_m, 0.3);  // per-rotor override of rotor_defaults
+  EXPECT_DOUBLE_EQ(v.rotors[3].diameter_m, 0.3);   // per-rotor override of rotor_defaults
   EXPECT_DOUBLE_EQ(v.rotors[2].axis.norm(), 1.0);  // [0, 0, 2] normalised on load
   EXPECT_EQ(v.rotors[2].axis, Eigen::Vector3d(0, 0, 1));
   EXPECT_EQ(v.rotors[0].coaxial_partner, -1);
@@ -131,9 +131,9 @@ TEST(ScenarioLoader, ValidScenarioLoadsVehicleRouteAndPlugins) {
 }
 
 TEST(ScenarioLoader, OverridesApplyBeforeReading) {
-  const ScenarioConfig s = load_scenario(
-      kData / "valid/scenario.yaml",
-      {"time.t_end_s=5", "controller.params.kp_z=7.5", "constraint={type: none}"});
+  const ScenarioConfig s =
+      load_scenario(kData / "valid/scenario.yaml",
+                    {"time.t_end_s=5", "controller.params.kp_z=7.5", "constraint={type: none}"});
   EXPECT_DOUBLE_EQ(s.time.t_end_s, 5);
   EXPECT_THAT(s.controller.params_yaml, HasSubstr("7.5"));
   EXPECT_EQ(s.constraint.type, "none");
@@ -236,75 +236,94 @@ TEST_P(BrokenInput, FailsWithTheExpectedLocatedMessage) {
 }
 
 const BrokenCase kBroken[] = {
-    {"vehicle_negative_mass.yaml", "vehicle_negative_mass.yaml:3:10: error: mass_kg: must be > 0, got -2", 1},
-    {"vehicle_zero_mass.yaml", "vehicle_zero_mass.yaml:3:10: error: mass_kg: must be > 0, got 0", 1},
+    {"vehicle_negative_mass.yaml",
+     "vehicle_negative_mass.yaml:3:10: error: mass_kg: must be > 0, got -2", 1},
+    {"vehicle_zero_mass.yaml", "vehicle_zero_mass.yaml:3:10: error: mass_kg: must be > 0, got 0",
+     1},
     {"vehicle_inertia_not_pd.yaml",
      "vehicle_inertia_not_pd.yaml:4:16: error: inertia_kg_m2: inertia tensor must be positive "
-     "definite; its eigenvalues (principal moments) are [-0.02, 0.02, 0.04] kg·m²", 1},
+     "definite; its eigenvalues (principal moments) are [-0.02, 0.02, 0.04] kg·m²",
+     1},
     {"vehicle_inertia_not_symmetric.yaml",
      "vehicle_inertia_not_symmetric.yaml:4:16: error: inertia_kg_m2: inertia tensor must be "
-     "symmetric: row 0 column 1 is 0.001 but row 1 column 0 is 0", 1},
+     "symmetric: row 0 column 1 is 0.001 but row 1 column 0 is 0",
+     1},
     {"vehicle_inertia_triangle.yaml",
      "vehicle_inertia_triangle.yaml:4:16: error: inertia_kg_m2: principal moments [0.01, 0.02, "
-     "0.05] kg·m² violate the triangle inequality of a rigid body (I1 + I2 >= I3)", 1},
+     "0.05] kg·m² violate the triangle inequality of a rigid body (I1 + I2 >= I3)",
+     1},
     {"vehicle_zero_axis.yaml",
      "vehicle_zero_axis.yaml:27:62: error: rotors[2].axis: zero-length rotor axis [0, 0, 0]", 1},
     {"vehicle_three_rotors.yaml",
      "vehicle_three_rotors.yaml:25:3: error: rotors: a vehicle needs at least 4 rotors for full "
-     "attitude control, got 3", 1},
+     "attitude control, got 3",
+     1},
     {"vehicle_duplicate_rotor.yaml",
      "vehicle_duplicate_rotor.yaml:27:12: error: rotors[2].name: duplicate rotor name 'rear_left' "
-     "(also rotors[1])", 1},
+     "(also rotors[1])",
+     1},
     {"vehicle_coaxial_unknown.yaml",
      "vehicle_coaxial_unknown.yaml:25:99: error: rotors[0].coaxial_partner: coaxial_partner "
-     "'rear_lef' is not a rotor of this vehicle (did you mean 'rear_left'?)", 1},
+     "'rear_lef' is not a rotor of this vehicle (did you mean 'rear_left'?)",
+     1},
     {"vehicle_coaxial_asymmetric.yaml",
      "vehicle_coaxial_asymmetric.yaml:25:99: error: rotors[0].coaxial_partner: rotor 'front_left' "
-     "names 'rear_left' as coaxial partner, but 'rear_left' names no coaxial_partner", 1},
+     "names 'rear_left' as coaxial partner, but 'rear_left' names no coaxial_partner",
+     1},
     {"vehicle_omega_order.yaml",
      "vehicle_omega_order.yaml:22:22: error: rotor_defaults.omega_hover_rad_s: rotor speeds must "
-     "satisfy omega_min_rad_s < omega_hover_rad_s < omega_max_rad_s, got 50 < 950 < 900", 1},
+     "satisfy omega_min_rad_s < omega_hover_rad_s < omega_max_rad_s, got 50 < 950 < 900",
+     1},
     {"vehicle_unreachable_hover.yaml",
      "vehicle_unreachable_hover.yaml:25:3: error: rotors: hover is unreachable: at "
      "omega_max_rad_s the rotors give at most 63.504 N of vertical thrust (sum of A ω_max² "
-     "axis_z), but m·g = 196.133 N; short by 132.629 N (67.622 %)", 1},
+     "axis_z), but m·g = 196.133 N; short by 132.629 N (67.622 %)",
+     1},
     {"vehicle_negative_time_constant.yaml",
      "vehicle_negative_time_constant.yaml:19:26: error: rotor_defaults.motor_time_constant_s: "
-     "must be >= 0, got -0.02", 1},
+     "must be >= 0, got -0.02",
+     1},
     {"vehicle_missing_mesh.yaml",
      "vehicle_missing_mesh.yaml:12:12: error: body_meshes[0].file: file not found: ", 1},
     {"vehicle_unknown_key.yaml",
      "vehicle_unknown_key.yaml:3:1: error: mas_kg: unknown key 'mas_kg' (did you mean "
-     "'mass_kg'?)", 7},
+     "'mass_kg'?)",
+     7},
     {"vehicle_unknown_key.yaml",
      "vehicle_unknown_key.yaml:15:3: error: rotor_defaults.blade_cout: unknown key 'blade_cout' "
-     "(did you mean 'blade_count'?)", 7},
+     "(did you mean 'blade_count'?)",
+     7},
     {"vehicle_wrong_type.yaml",
      "vehicle_wrong_type.yaml:3:10: error: mass_kg: expected a number, got 'heavy'", 3},
     {"vehicle_wrong_type.yaml",
      "vehicle_wrong_type.yaml:6:13: error: passengers: expected an integer, got '1.5'", 3},
     {"vehicle_wrong_type.yaml",
      "vehicle_wrong_type.yaml:5:7: error: cg_m: expected a 3-element list [x, y, z], got a "
-     "2-element list", 3},
+     "2-element list",
+     3},
     {"vehicle_missing_key.yaml",
      "vehicle_missing_key.yaml:2:1: error: name: missing required key 'name'", 5},
     {"vehicle_missing_key.yaml",
      "vehicle_missing_key.yaml:24:5: error: rotors[1].diameter_m: missing required key "
-     "'diameter_m' (give it in this rotor or in rotor_defaults)", 5},
+     "'diameter_m' (give it in this rotor or in rotor_defaults)",
+     5},
     {"vehicle_missing_key.yaml",
      "vehicle_missing_key.yaml:26:5: error: rotors[3].spin: missing required key 'spin'", 5},
     {"vehicle_bad_spin.yaml",
      "vehicle_bad_spin.yaml:25:77: error: rotors[0].spin: expected one of {ccw, cw}, got "
-     "'clockwise'", 1},
+     "'clockwise'",
+     1},
     {"vehicle_syntax_error.yaml", "vehicle_syntax_error.yaml:5:5: error: YAML syntax error", 1},
     {"vehicle_not_a_mapping.yaml",
      "vehicle_not_a_mapping.yaml:2:1: error: expected a YAML mapping (key: value lines) at the "
-     "top of the file, got a 2-element list", 1},
+     "top of the file, got a 2-element list",
+     1},
     {"route_one_waypoint.yaml",
      "route_one_waypoint.yaml:5:3: error: waypoints: a route needs at least 2 waypoints", 1},
     {"route_zero_segment.yaml",
      "route_zero_segment.yaml:8:18: error: waypoints[3].position_m: zero-length segment: "
-     "waypoint 3 is at the same position as waypoint 2", 1},
+     "waypoint 3 is at the same position as waypoint 2",
+     1},
     {"route_bad_threshold.yaml",
      "route_bad_threshold.yaml:3:21: error: switch_threshold_m: must be > 0, got 0", 2},
     {"route_bad_threshold.yaml",
@@ -314,33 +333,39 @@ const BrokenCase kBroken[] = {
      2},
     {"route_start_phase.yaml",
      "route_start_phase.yaml:6:44: error: waypoints[1].time_hnt_s: unknown key 'time_hnt_s' (did "
-     "you mean 'time_hint_s'?)", 2},
+     "you mean 'time_hint_s'?)",
+     2},
     {"scenario_missing_vehicle.yaml",
      "scenario_missing_vehicle.yaml:3:10: error: vehicle: file not found: ", 1},
     {"scenario_missing_route.yaml",
      "scenario_missing_route.yaml:4:8: error: route: file not found: ", 1},
     {"scenario_no_controller_type.yaml",
      "scenario_no_controller_type.yaml:6:13: error: controller.type: missing required key "
-     "'type'", 1},
+     "'type'",
+     1},
     {"scenario_bad_aero.yaml",
      "scenario_bad_aero.yaml:7:14: error: aero.type: expected one of {rpm, cfd}, got 'rmp' (did "
-     "you mean 'rpm'?)", 1},
+     "you mean 'rpm'?)",
+     1},
     {"scenario_bad_time.yaml", "scenario_bad_time.yaml:10:14: error: time.dt_s: must be > 0, got 0",
      2},
     {"scenario_bad_time.yaml",
      "scenario_bad_time.yaml:10:65: error: time.t_end_s: must be > 0, got -1", 2},
     {"scenario_record_dt.yaml",
      "scenario_record_dt.yaml:10:53: error: time.record_dt_s: record_dt_s (0.0005 s) must be >= "
-     "dt_s (0.001 s)", 1},
+     "dt_s (0.001 s)",
+     1},
     {"scenario_bad_constraint.yaml",
      "scenario_bad_constraint.yaml:9:20: error: constraint.type: expected one of {none, "
-     "fixed_attitude}, got 'fixed_pitch'", 1},
+     "fixed_attitude}, got 'fixed_pitch'",
+     1},
     // The vehicle's own error, located in the vehicle file (not the scenario).
     {"scenario_broken_vehicle.yaml",
      "broken/vehicle_negative_mass.yaml:3:10: error: mass_kg: must be > 0, got -2", 1},
     {"scenario_unknown_key.yaml",
      "scenario_unknown_key.yaml:12:1: error: metric: unknown key 'metric' (did you mean "
-     "'metrics'?)", 2},
+     "'metrics'?)",
+     2},
     {"scenario_unknown_key.yaml",
      "scenario_unknown_key.yaml:11:33: error: stop.settle_s: unknown key 'settle_s'", 2},
 };

@@ -9,14 +9,14 @@ namespace {
 using ::testing::HasSubstr;
 
 constexpr const char* kDoc =
-    "name: demo\n"                     // line 1
-    "mass_kg: 400\n"                   // line 2
-    "rotors:\n"                        // line 3
-    "  - {axis: [0, 0, 1]}\n"          // line 4
-    "  - {axis: [0, 0, 1]}\n"          // line 5
-    "  - {axis: [0, zero, 1]}\n"       // line 6
-    "nested:\n"                        // line 7
-    "  inner: {x: 1}\n";               // line 8
+    "name: demo\n"                // line 1
+    "mass_kg: 400\n"              // line 2
+    "rotors:\n"                   // line 3
+    "  - {axis: [0, 0, 1]}\n"     // line 4
+    "  - {axis: [0, 0, 1]}\n"     // line 5
+    "  - {axis: [0, zero, 1]}\n"  // line 6
+    "nested:\n"                   // line 7
+    "  inner: {x: 1}\n";          // line 8
 
 TEST(YamlReader, PositionsAreOneBased) {
   const auto doc = YamlDocument::load_string(kDoc, "demo.yaml");
