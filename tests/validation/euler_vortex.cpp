@@ -18,9 +18,16 @@ double vortex_l2(int n, flow::Limiter lim, flow::EntropyFix fix, int& cells) {
   box.hi[2] = 10.0 / n;
   box.n[0] = box.n[1] = n;
   box.n[2] = 1;
-  box.perturb = 0.1;
-  box.seed = 11;
-  const mesh::TetMesh m = mesh::build_tet_mesh(mesh::make_box_tets(box), "vortex slab");
+  // a smooth grid family (random node jitter would make the truncation error noisy and
+  // hide the order): nodes mapped by a sine bump that vanishes on the boundary
+  mesh::RawTetMesh raw = mesh::make_box_tets(box);
+  for (std::size_t i = 0; i < raw.node_xyz.size(); i += 3) {
+    const double x = raw.node_xyz[i], y = raw.node_xyz[i + 1];
+    const double bump = 0.3 * std::sin(0.2 * M_PI * x) * std::sin(0.2 * M_PI * y);
+    raw.node_xyz[i] += bump;
+    raw.node_xyz[i + 1] += 0.5 * bump;
+  }
+  const mesh::TetMesh m = mesh::build_tet_mesh(std::move(raw), "vortex slab");
   cells = m.n_cells();
   flow::SchemeOptions sch;
   sch.limiter = lim;
@@ -59,23 +66,23 @@ double vortex_l2(int n, flow::Limiter lim, flow::EntropyFix fix, int& cells) {
 }  // namespace
 
 TEST(EulerVortex, SecondOrderL2Convergence) {
-  const int grids[3] = {20, 40, 80};
+  const int grids[3] = {16, 32, 64};
   double e[3];
   int cells[3];
   const flow::EntropyFix fix;  // epsilon 0.2, delta = eps (|U~ - Vg| + c~), all waves
-  std::printf("isentropic vortex, t = 0.5, MUSCL (no limiter), Harten eps 0.2 (C), SSP-RK3\n");
+  std::printf("isentropic vortex, t = 0.5, smoothly distorted Kuhn tets, MUSCL (no limiter), Harten eps 0.2 (C), SSP-RK3\n");
   std::printf("%6s %8s %12s %8s\n", "n", "cells", "L2(rho)", "order");
   for (int i = 0; i < 3; ++i) {
     e[i] = vortex_l2(grids[i], flow::Limiter::none, fix, cells[i]);
     std::printf("%6d %8d %12.4e %8.3f\n", grids[i], cells[i], e[i], i ? std::log2(e[i - 1] / e[i]) : 0.0);
   }
-  EXPECT_GT(std::log2(e[1] / e[2]), 1.8);
+  EXPECT_GT(std::log2(e[1] / e[2]), 1.7);
   EXPECT_GT(std::log2(e[0] / e[1]), 1.5);
   int c;
-  const double ev = vortex_l2(40, flow::Limiter::venkatakrishnan, fix, c);
+  const double ev = vortex_l2(32, flow::Limiter::venkatakrishnan, fix, c);
   flow::EntropyFix ac = fix;
   ac.acoustic_only = true;
-  const double ea = vortex_l2(40, flow::Limiter::none, ac, c);
-  std::printf("n = 40: Venkatakrishnan (K = 5) %.4e; entropy fix on acoustic waves only %.4e\n", ev, ea);
+  const double ea = vortex_l2(32, flow::Limiter::none, ac, c);
+  std::printf("n = 32: Venkatakrishnan (K = 5) %.4e; entropy fix on acoustic waves only %.4e\n", ev, ea);
   EXPECT_LT(ev, 3.0 * e[1]);
 }

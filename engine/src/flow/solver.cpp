@@ -46,15 +46,32 @@ EulerSolver::EulerSolver(const mesh::TetMesh& mesh, SchemeOptions scheme, std::v
   bface_bc_.resize(sz(nb_));
   for (int b = 0; b < nb_; ++b) bface_bc_[sz(b)] = static_cast<std::uint8_t>(mesh.boundary_face_tag[sz(b)]);
 
-  face_normal_.resize(3 * sz(nf_));
   face_mag_.resize(sz(nf_));
   for (int f = 0; f < nf_; ++f) {
     const double* a = &mesh.face_area[3 * sz(f)];
     const double m = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
     face_mag_[sz(f)] = m;
-    for (int k = 0; k < 3; ++k) face_normal_[3 * sz(f) + k] = a[k] / m;
   }
   vg_.assign(sz(nf_), 0.0);
+  // Where a boundary face's ghost value sits for the gradient: for mirror conditions (slip wall,
+  // symmetry) at the mirror image of the owner centroid, so that a field symmetric about the
+  // wall is seen with the right tangential slope; for the others at the face centroid.
+  ghost_x_.resize(3 * sz(nb_));
+  for (int b = 0; b < nb_; ++b) {
+    const int f = ni_ + b;
+    const double* xf = &mesh.face_centroid[3 * sz(f)];
+    const double* xc = &mesh.cell_centroid[3 * sz(mesh.face_owner[sz(f)])];
+    const BcType t = bc_[bface_bc_[sz(b)]].type;
+    double* g = &ghost_x_[3 * sz(b)];
+    if (t == BcType::slip_wall || t == BcType::symmetry) {
+      const double* S = &mesh.face_area[3 * sz(f)];
+      const double m2 = S[0] * S[0] + S[1] * S[1] + S[2] * S[2];
+      const double dn = ((xf[0] - xc[0]) * S[0] + (xf[1] - xc[1]) * S[1] + (xf[2] - xc[2]) * S[2]) / m2;
+      for (int k = 0; k < 3; ++k) g[k] = xc[k] + 2.0 * dn * S[k];
+    } else {
+      for (int k = 0; k < 3; ++k) g[k] = xf[k];
+    }
+  }
 
   // least-squares normal matrices M = sum w d d^T, w = 1/|d|^2 (physics-reference §2.4), inverted once
   lsq_inv_.resize(6 * sz(nc_));
@@ -64,7 +81,7 @@ EulerSolver::EulerSolver(const mesh::TetMesh& mesh, SchemeOptions scheme, std::v
     double M[6] = {0, 0, 0, 0, 0, 0};
     for (int k = 0; k < 4; ++k) {
       const int nb = mesh.cell_nbr[4 * sz(c) + k];
-      const double* xn = nb >= 0 ? &mesh.cell_centroid[3 * sz(nb)] : &mesh.face_centroid[3 * sz(ni_ - nb - 1)];
+      const double* xn = nb >= 0 ? &mesh.cell_centroid[3 * sz(nb)] : &ghost_x_[3 * sz(-nb - 1)];
       const double d[3] = {xn[0] - xc[0], xn[1] - xc[1], xn[2] - xc[2]};
       const double w = 1.0 / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
       M[0] += w * d[0] * d[0];
@@ -106,7 +123,7 @@ EulerSolver::EulerSolver(const mesh::TetMesh& mesh, SchemeOptions scheme, std::v
 
 std::size_t EulerSolver::memory_bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return b(bface_bc_) + b(face_normal_) + b(face_mag_) + b(lsq_inv_) + b(cell_h3_) + b(vg_) + b(q_) + b(w_) + b(wb_) +
+  return b(bface_bc_) + b(face_mag_) + b(ghost_x_) + b(lsq_inv_) + b(cell_h3_) + b(vg_) + b(q_) + b(w_) + b(wb_) +
          b(grad_) + b(psi_) + b(flux_) + b(lambda_) + b(q0_) + b(r0_) + b(r1_) + b(rn_) + b(dtc_) + b(g1_);
 }
 
@@ -152,7 +169,9 @@ void EulerSolver::compute_primitives(const double* q) {
 
 void EulerSolver::boundary_state(int b, const double* wi, double* wb) const {
   const int f = ni_ + b;
-  const double* n = &face_normal_[3 * sz(f)];
+  const double* S = &mesh_.face_area[3 * sz(f)];
+  const double im = 1.0 / face_mag_[sz(f)];
+  const double n[3] = {S[0] * im, S[1] * im, S[2] * im};
   const double vg = vg_[sz(f)];
   const BoundaryCondition& bc = bc_[bface_bc_[sz(b)]];
   const double g = scheme_.gamma;
@@ -215,10 +234,9 @@ void EulerSolver::boundary_state(int b, const double* wi, double* wb) const {
 
 void EulerSolver::least_squares_gradient(const double* w, const double* wb, double* grad) const {
   const double* xcell = mesh_.cell_centroid.data();
-  const double* xface = mesh_.face_centroid.data();
+  const double* xghost = ghost_x_.data();
   const std::int32_t* nbr = mesh_.cell_nbr.data();
   const double* inv_all = lsq_inv_.data();
-  const int ni = ni_;
 #pragma omp parallel for schedule(static)
   for (int c = 0; c < nc_; ++c) {
     const double* xc = xcell + 3 * sz(c);
@@ -232,7 +250,7 @@ void EulerSolver::least_squares_gradient(const double* w, const double* wb, doub
         xn = xcell + 3 * sz(nb);
         wn = w + 5 * sz(nb);
       } else {
-        xn = xface + 3 * sz(ni - nb - 1);
+        xn = xghost + 3 * sz(-nb - 1);
         wn = wb + 5 * sz(-nb - 1);
       }
       const double d0 = xn[0] - xc[0], d1 = xn[1] - xc[1], d2 = xn[2] - xc[2];
@@ -318,7 +336,7 @@ void EulerSolver::residual(const double* q, double* R, double* lambda) {
   const double* __restrict psi = second ? psi_.data() : nullptr;
   const double* __restrict xcell = mesh_.cell_centroid.data();
   const double* __restrict xface = mesh_.face_centroid.data();
-  const double* __restrict nrm = face_normal_.data();
+  const double* __restrict area = mesh_.face_area.data();
   const double* __restrict mag = face_mag_.data();
   const double* __restrict vg = vg_.data();
   double* __restrict flux = flux_.data();
@@ -348,8 +366,10 @@ void EulerSolver::residual(const double* q, double* R, double* lambda) {
     double wl[5], wr[5], F[5];
     reconstruct(owner[f], xf, wl);
     reconstruct(neigh[f], xf, wr);
-    roe_flux(wl, wr, nrm + 3 * sz(f), vg[f], gamma, fix, F);
-    const double m = mag[f];
+    const double m = mag[f], im = 1.0 / m;
+    const double* S = area + 3 * sz(f);
+    const double n[3] = {S[0] * im, S[1] * im, S[2] * im};
+    roe_flux(wl, wr, n, vg[f], gamma, fix, F);
     for (int v = 0; v < 5; ++v) flux[5 * sz(f) + v] = F[v] * m;
   }
 #pragma omp parallel for schedule(static)
@@ -358,8 +378,10 @@ void EulerSolver::residual(const double* q, double* R, double* lambda) {
     double wl[5], wg[5], F[5];
     reconstruct(owner[f], xface + 3 * sz(f), wl);
     boundary_state(b, wl, wg);
-    roe_flux(wl, wg, nrm + 3 * sz(f), vg[f], gamma, fix, F);
-    const double m = mag[f];
+    const double m = mag[f], im = 1.0 / m;
+    const double* S = area + 3 * sz(f);
+    const double n[3] = {S[0] * im, S[1] * im, S[2] * im};
+    roe_flux(wl, wg, n, vg[f], gamma, fix, F);
     for (int v = 0; v < 5; ++v) flux[5 * sz(f) + v] = F[v] * m;
   }
   // gather: each cell sums its own four faces (no write conflicts)
@@ -376,8 +398,8 @@ void EulerSolver::residual(const double* q, double* R, double* lambda) {
       const double s = csign[4 * sz(c) + k];
       const double* F = flux + 5 * sz(f);
       for (int v = 0; v < 5; ++v) r[v] += s * F[v];
-      const double* nf = nrm + 3 * sz(f);
-      lam += (std::abs(wc[1] * nf[0] + wc[2] * nf[1] + wc[3] * nf[2] - vg[f]) + cs) * mag[f];
+      const double* Sf = area + 3 * sz(f);
+      lam += std::abs(wc[1] * Sf[0] + wc[2] * Sf[1] + wc[3] * Sf[2] - vg[f] * mag[f]) + cs * mag[f];
     }
     for (int v = 0; v < 5; ++v) R[5 * sz(c) + v] = r[v];
     if (lambda) lambda[c] = lam;

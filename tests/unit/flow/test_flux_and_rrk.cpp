@@ -124,7 +124,10 @@ mesh::TetMesh perturbed_box(int n, double perturb) {
 
 TEST(Gradient, LeastSquaresExactForLinearFields) {
   const mesh::TetMesh m = perturbed_box(5, 0.15);
-  EulerSolver s(m, SchemeOptions{}, std::vector<BoundaryCondition>(m.boundary_names.size()));
+  std::vector<BoundaryCondition> bcs(m.boundary_names.size());
+  bcs[0].type = BcType::farfield;  // ghost values at face centroids
+  bcs[1].type = BcType::supersonic_outflow;
+  EulerSolver s(m, SchemeOptions{}, bcs);  // the rest: slip walls, ghosts at mirrored centroids
   const double a[5][4] = {{1, 0.1, 0.2, 0.3}, {0.5, -1, 2, 0}, {0, 0, 0, 1}, {3, 1, 1, 1}, {2, -0.5, 0.25, 4}};
   auto lin = [&](const double* x, double* w) {
     for (int v = 0; v < 5; ++v) w[v] = a[v][0] + a[v][1] * x[0] + a[v][2] * x[1] + a[v][3] * x[2];
@@ -132,7 +135,7 @@ TEST(Gradient, LeastSquaresExactForLinearFields) {
   std::vector<double> w(5 * static_cast<std::size_t>(m.n_cells())), wb(5 * static_cast<std::size_t>(m.n_boundary_faces()));
   std::vector<double> g(15 * static_cast<std::size_t>(m.n_cells()));
   for (int c = 0; c < m.n_cells(); ++c) lin(&m.cell_centroid[3 * c], &w[5 * c]);
-  for (int b = 0; b < m.n_boundary_faces(); ++b) lin(&m.face_centroid[3 * (m.n_interior_faces + b)], &wb[5 * b]);
+  for (int b = 0; b < m.n_boundary_faces(); ++b) lin(&s.ghost_points()[3 * b], &wb[5 * b]);
   s.least_squares_gradient(w.data(), wb.data(), g.data());
   double err = 0;
   for (int c = 0; c < m.n_cells(); ++c)

@@ -124,10 +124,13 @@ class EulerSolver {
 
   /// Gradients (3 per variable, 15 per cell) of the last residual evaluation (2nd order only).
   [[nodiscard]] const std::vector<double>& gradients() const { return grad_; }
+  /// Per boundary face, where its ghost value sits: the mirror image of the owner centroid for
+  /// slip walls and symmetry planes, the face centroid otherwise.
+  [[nodiscard]] const std::vector<double>& ghost_points() const { return ghost_x_; }
   /// Limiter values (5 per cell) of the last residual evaluation.
   [[nodiscard]] const std::vector<double>& limiter_values() const { return psi_; }
   /// Computes least-squares gradients of an arbitrary cell field w (5 per cell) with boundary
-  /// values wb (5 per boundary face, located at the face centroids) into grad (15 per cell).
+  /// values wb (5 per boundary face, located at ghost_points()) into grad (15 per cell).
   void least_squares_gradient(const double* w, const double* wb, double* grad) const;
   /// Computes the limiter for w, wb, grad into psi (5 per cell).
   void compute_limiter(const double* w, const double* wb, const double* grad, double* psi) const;
@@ -148,8 +151,8 @@ class EulerSolver {
   std::vector<std::uint8_t> bface_bc_;  ///< BC index per boundary face
   int nc_ = 0, nf_ = 0, ni_ = 0, nb_ = 0;
   // geometry derived once
-  std::vector<double> face_normal_;  ///< 3 per face (unit)
   std::vector<double> face_mag_;     ///< |S| per face
+  std::vector<double> ghost_x_;      ///< 3 per boundary face: where the ghost value sits
   std::vector<double> lsq_inv_;      ///< 6 per cell: inverse of sum w d d^T (xx,xy,xz,yy,yz,zz)
   std::vector<double> cell_h3_;      ///< Venkatakrishnan eps^2 = (K h)^3 per cell
   std::vector<double> vg_;

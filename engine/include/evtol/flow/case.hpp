@@ -1,0 +1,34 @@
+#pragma once
+// Flow-only cases from YAML (`evtolsim flow CASE.yaml --out DIR`): mesh (Gmsh file or a built-in
+// box of Kuhn-split hexahedra), initial condition by name, boundary conditions per boundary tag,
+// scheme and time integration. Outputs: DIR/flow.pvd + DIR/fields/*.vtu, DIR/history.csv
+// (residual and conserved totals per step), DIR/summary.json.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace evtol::flow {
+
+struct CaseRunOptions {
+  std::filesystem::path case_file;
+  std::filesystem::path out_dir;
+  std::vector<std::string> overrides;  ///< "a.b=value" applied to the YAML before reading
+  int threads = 0;                     ///< 0: keep OpenMP's default
+};
+
+/// Result of a run (also written to summary.json).
+struct CaseResult {
+  int cells = 0;
+  long steps = 0;
+  double time = 0;
+  double wall_s = 0;
+  std::string status;  ///< "completed" or "physics_error"
+  double l1_rho = -1, l2_rho = -1;  ///< against the exact solution if the case has one (sod, riemann, vortex)
+};
+
+/// Reads and validates the case (ConfigError with file:line:col for every problem found), runs
+/// it and writes the outputs. A PhysicsError is rethrown after the last good field and the
+/// summary have been written.
+CaseResult run_flow_case(const CaseRunOptions& options);
+
+}  // namespace evtol::flow

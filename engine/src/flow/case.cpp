@@ -1,0 +1,380 @@
+#include "evtol/flow/case.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "evtol/config/yaml_reader.hpp"
+#include "evtol/core/error.hpp"
+#include "evtol/core/io.hpp"
+#include "evtol/core/log.hpp"
+#include "evtol/flow/exact.hpp"
+#include "evtol/flow/solver.hpp"
+#include "evtol/mesh/msh_io.hpp"
+#include "evtol/mesh/vtu_writer.hpp"
+
+namespace evtol::flow {
+
+namespace {
+
+namespace fs = std::filesystem;
+using config::MapReader;
+using config::Range;
+
+struct State {
+  double rho = 1.0, vel[3] = {0, 0, 0}, p = 1.0 / 1.4;
+};
+
+void read_state(MapReader r, State& s) {
+  r.required("rho", s.rho, Range::positive());
+  Eigen::Vector3d v(s.vel[0], s.vel[1], s.vel[2]);
+  r.optional("velocity", v);
+  for (int k = 0; k < 3; ++k) s.vel[k] = v[k];
+  r.required("p", s.p, Range::positive());
+  r.finish();
+}
+
+struct Initial {
+  std::string type = "uniform";
+  State uniform, left, right;
+  double x0 = 0.5;
+  int axis = 0;
+  IsentropicVortex vortex;
+};
+
+struct Case {
+  // mesh
+  fs::path mesh_file;
+  mesh::BoxSpec box;
+  bool use_box = false;
+  SchemeOptions scheme;
+  TimeOptions time;
+  double t_end = 0;
+  int max_steps = 1000000;
+  Initial init;
+  std::map<std::string, BoundaryCondition> bcs;
+  std::map<std::string, SourceLocation> bc_where;
+  SourceLocation boundaries_where;
+  int fields_every = 0, history_every = 1;
+  double steady_drop = 0;  ///< local-time-step runs stop when the density residual fell by this
+};
+
+Case read_case(const config::YamlDocument& doc, DiagnosticList& diags) {
+  Case c;
+  MapReader root = doc.root_map(diags);
+  {
+    MapReader m = root.map("mesh");
+    if (m.has("file") && m.has("box")) m.error("", "give either 'file' or 'box', not both");
+    if (m.has("file")) {
+      m.required_path("file", c.mesh_file, true);
+    } else if (auto b = m.optional_map("box")) {
+      c.use_box = true;
+      Eigen::Vector3d lo(0, 0, 0), hi(1, 1, 1);
+      b->optional("lo", lo);
+      b->optional("hi", hi);
+      std::vector<double> n = {4, 4, 4};
+      b->required("n", n, Range::at_least(1));
+      if (n.size() != 3) b->error("n", "needs three cell counts [nx, ny, nz]");
+      for (int k = 0; k < 3; ++k) {
+        c.box.lo[k] = lo[k];
+        c.box.hi[k] = hi[k];
+        c.box.n[k] = n.size() == 3 ? static_cast<int>(n[static_cast<std::size_t>(k)]) : 1;
+        if (hi[k] <= lo[k]) b->error("hi", "must be above lo on every axis");
+      }
+      b->optional("perturb", c.box.perturb, Range::closed(0.0, 0.2));
+      int seed = 1;
+      b->optional("seed", seed, Range::at_least(0));
+      c.box.seed = static_cast<unsigned>(seed);
+      b->finish();
+    } else {
+      m.error("", "needs 'file' (a Gmsh .msh) or 'box'");
+    }
+    m.finish();
+  }
+  root.optional("gamma", c.scheme.gamma, Range{1.0, 3.0, true, false});
+  if (auto s = root.optional_map("scheme")) {
+    s->optional("order", c.scheme.order, Range::closed(1, 2));
+    std::string lim = "venkatakrishnan";
+    s->optional_enum("limiter", lim, {"none", "barth_jespersen", "venkatakrishnan"});
+    c.scheme.limiter = lim == "none" ? Limiter::none : lim == "barth_jespersen" ? Limiter::barth_jespersen : Limiter::venkatakrishnan;
+    s->optional("venkat_k", c.scheme.venkat_k, Range::non_negative());
+    if (auto e = s->optional_map("entropy_fix")) {
+      e->optional("epsilon", c.scheme.entropy_fix.epsilon, Range::non_negative());
+      std::string sc = "spectral_radius";
+      e->optional_enum("scaling", sc, {"none", "constant", "sound_speed", "spectral_radius"});
+      c.scheme.entropy_fix.scaling = sc == "none"          ? EntropyFixScaling::none
+                                     : sc == "constant"    ? EntropyFixScaling::constant
+                                     : sc == "sound_speed" ? EntropyFixScaling::sound_speed
+                                                           : EntropyFixScaling::spectral_radius;
+      e->optional("acoustic_only", c.scheme.entropy_fix.acoustic_only);
+      e->finish();
+    }
+    s->finish();
+  }
+  {
+    MapReader t = root.map("time");
+    std::string integ = "ssp_rk3";
+    t.optional_enum("integrator", integ, {"explicit_euler", "ssp_rk3", "crank_nicolson_rrk"});
+    c.time.integrator = integ == "explicit_euler" ? Integrator::explicit_euler
+                        : integ == "ssp_rk3"      ? Integrator::ssp_rk3
+                                                  : Integrator::crank_nicolson_rrk;
+    t.optional("cfl", c.time.cfl, Range::positive());
+    t.optional("dt", c.time.dt, Range::non_negative());
+    t.optional("local_time_step", c.time.local_time_step);
+    const bool has_end = t.optional("t_end", c.t_end, Range::positive());
+    const bool has_steps = t.optional("max_steps", c.max_steps, Range::at_least(1));
+    if (!has_end && !has_steps) t.error("", "needs 't_end' or 'max_steps'");
+    t.optional("steady_residual_drop", c.steady_drop, Range::closed(0.0, 1.0));
+    if (c.time.local_time_step && c.time.integrator == Integrator::crank_nicolson_rrk)
+      t.error("local_time_step", "is for the explicit integrators; Crank-Nicolson uses local pseudo-time steps itself");
+    if (auto in = t.optional_map("inner")) {
+      in->optional("max_iterations", c.time.inner_max, Range::at_least(1));
+      in->optional("residual_drop", c.time.inner_drop, Range::closed(0.0, 1.0));
+      in->optional("cfl", c.time.inner_cfl, Range::positive());
+      in->finish();
+    }
+    t.finish();
+  }
+  {
+    MapReader i = root.map("initial");
+    i.required_enum("type", c.init.type, {"uniform", "sod", "riemann", "vortex"});
+    if (c.init.type == "uniform") {
+      read_state(i.map("state"), c.init.uniform);
+    } else if (c.init.type == "riemann") {
+      read_state(i.map("left"), c.init.left);
+      read_state(i.map("right"), c.init.right);
+    } else if (c.init.type == "sod") {
+      c.init.left = State{1.0, {0, 0, 0}, 1.0};  // Sod 1978
+      c.init.right = State{0.125, {0, 0, 0}, 0.1};
+    } else {
+      i.optional("beta", c.init.vortex.beta, Range::non_negative());
+      std::vector<double> ctr = {5, 5}, u0 = {1, 1};
+      i.optional("center", ctr);
+      i.optional("velocity", u0);
+      if (ctr.size() != 2) i.error("center", "needs [x, y]");
+      if (u0.size() != 2) i.error("velocity", "needs [u, v]");
+      if (ctr.size() == 2 && u0.size() == 2) {
+        c.init.vortex.xc = ctr[0];
+        c.init.vortex.yc = ctr[1];
+        c.init.vortex.u0 = u0[0];
+        c.init.vortex.v0 = u0[1];
+      }
+    }
+    if (c.init.type == "sod" || c.init.type == "riemann") {
+      i.optional("x0", c.init.x0);
+      std::string ax = "x";
+      i.optional_enum("axis", ax, {"x", "y", "z"});
+      c.init.axis = ax == "x" ? 0 : ax == "y" ? 1 : 2;
+    }
+    c.init.vortex.gamma = c.scheme.gamma;
+    i.finish();
+  }
+  {
+    MapReader b = root.map("boundaries");
+    c.boundaries_where = b.where();
+    for (const std::string& tag : b.keys()) {
+      MapReader e = b.map(tag);
+      BoundaryCondition bc;
+      std::string type;
+      e.required_enum("type", type, {"slip_wall", "symmetry", "farfield", "supersonic_inflow", "supersonic_outflow",
+                                     "subsonic_inflow", "subsonic_outflow"});
+      const std::map<std::string, BcType> types = {
+          {"slip_wall", BcType::slip_wall},           {"symmetry", BcType::symmetry},
+          {"farfield", BcType::farfield},             {"supersonic_inflow", BcType::supersonic_inflow},
+          {"supersonic_outflow", BcType::supersonic_outflow}, {"subsonic_inflow", BcType::subsonic_inflow},
+          {"subsonic_outflow", BcType::subsonic_outflow}};
+      if (types.count(type)) bc.type = types.at(type);
+      const bool needs_state = bc.type == BcType::farfield || bc.type == BcType::supersonic_inflow || bc.type == BcType::subsonic_inflow;
+      if (needs_state) {
+        State s;
+        read_state(e.map("state"), s);
+        bc.rho = s.rho;
+        for (int k = 0; k < 3; ++k) bc.vel[k] = s.vel[k];
+        bc.p = s.p;
+      } else if (bc.type == BcType::subsonic_outflow) {
+        e.required("p", bc.p, Range::positive());
+      }
+      e.finish();
+      c.bcs[tag] = bc;
+      c.bc_where[tag] = e.where();
+    }
+    b.finish();
+  }
+  if (auto o = root.optional_map("output")) {
+    o->optional("fields_every_steps", c.fields_every, Range::at_least(0));
+    o->optional("history_every_steps", c.history_every, Range::at_least(1));
+    o->finish();
+  }
+  root.finish();
+  return c;
+}
+
+std::vector<mesh::CellField> fields_of(const EulerSolver& s) {
+  const auto w = s.primitive();
+  const int nc = s.n_cells();
+  const double g = s.scheme().gamma;
+  mesh::CellField rho{"rho", 1, {}}, vel{"velocity", 3, {}}, p{"p", 1, {}}, mach{"mach", 1, {}};
+  rho.values.reserve(static_cast<std::size_t>(nc));
+  for (int c = 0; c < nc; ++c) {
+    const double* wc = &w[5 * static_cast<std::size_t>(c)];
+    rho.values.push_back(wc[0]);
+    vel.values.insert(vel.values.end(), {wc[1], wc[2], wc[3]});
+    p.values.push_back(wc[4]);
+    const double a = std::sqrt(std::max(0.0, g * wc[4] / wc[0]));
+    mach.values.push_back(std::sqrt(wc[1] * wc[1] + wc[2] * wc[2] + wc[3] * wc[3]) / (a > 0 ? a : 1.0));
+  }
+  return {rho, vel, p, mach};
+}
+
+}  // namespace
+
+CaseResult run_flow_case(const CaseRunOptions& opt) {
+  auto lg = log::get("flow");
+  config::YamlDocument doc = config::YamlDocument::load_file(opt.case_file);
+  for (const auto& o : opt.overrides) doc.set(o);
+  DiagnosticList diags;
+  Case c = read_case(doc, diags);
+  diags.throw_if_any();
+
+  const mesh::TetMesh m = c.use_box ? mesh::build_tet_mesh(mesh::make_box_tets(c.box), opt.case_file.string() + " (mesh.box)")
+                                    : mesh::read_msh(c.mesh_file);
+  // every boundary tag needs a condition, and every condition a tag
+  std::vector<BoundaryCondition> bcs(m.boundary_names.size());
+  std::string known;
+  for (const auto& n : m.boundary_names) known += (known.empty() ? "" : ", ") + n;
+  for (std::size_t i = 0; i < m.boundary_names.size(); ++i) {
+    const auto it = c.bcs.find(m.boundary_names[i]);
+    if (it == c.bcs.end())
+      diags.add(c.boundaries_where, "boundaries", fmt::format("no condition for boundary '{}' of the mesh (tags: {})", m.boundary_names[i], known));
+    else
+      bcs[i] = it->second;
+  }
+  for (const auto& [tag, bc] : c.bcs)
+    if (m.boundary_index(tag) < 0)
+      diags.add(c.bc_where[tag], "boundaries." + tag, fmt::format("the mesh has no boundary '{}' (tags: {})", tag, known));
+  diags.throw_if_any();
+
+  if (opt.threads > 0) set_num_threads(opt.threads);
+  EulerSolver s(m, c.scheme, bcs);
+  const Initial& ini = c.init;
+  const double gamma = c.scheme.gamma;
+  s.set_primitive([&](const double* x, double* w) {
+    if (ini.type == "uniform") {
+      w[0] = ini.uniform.rho;
+      for (int k = 0; k < 3; ++k) w[1 + k] = ini.uniform.vel[k];
+      w[4] = ini.uniform.p;
+    } else if (ini.type == "vortex") {
+      ini.vortex.primitive(x[0], x[1], 0.0, w);
+    } else {
+      const State& st = x[ini.axis] < ini.x0 ? ini.left : ini.right;
+      w[0] = st.rho;
+      for (int k = 0; k < 3; ++k) w[1 + k] = st.vel[k];
+      w[4] = st.p;
+    }
+  });
+
+  fs::create_directories(opt.out_dir / "fields");
+  mesh::PvdSeries pvd(opt.out_dir / "flow.pvd");
+  int n_written = 0;
+  auto write_fields = [&](const std::string& name) {
+    mesh::write_vtu(opt.out_dir / "fields" / name, m, fields_of(s));
+    pvd.add(s.time(), "fields/" + name);
+    ++n_written;
+  };
+  write_fields("flow_000000.vtu");
+  std::string hist = "step,time,dt,residual_rho,mass,momentum_x,momentum_y,momentum_z,energy,residual_evaluations,inner_iterations,inner_residual_drop\n";
+  auto add_hist = [&](const StepInfo& in) {
+    const Totals t = s.totals();
+    hist += fmt::format("{},{:.10g},{:.6g},{:.6e},{:.15e},{:.15e},{:.15e},{:.15e},{:.15e},{},{},{:.3e}\n", s.step_count(),
+                        s.time(), in.dt, in.density_residual, t.mass, t.momentum[0], t.momentum[1], t.momentum[2],
+                        t.energy, in.residual_evaluations, in.inner_iterations, in.residual_drop);
+  };
+  add_hist(StepInfo{});
+  const Totals t0 = s.totals();
+  CaseResult res;
+  res.cells = m.n_cells();
+  nlohmann::json summary;
+  summary["case"] = opt.case_file.string();
+  summary["mesh"] = {{"source", m.source}, {"cells", m.n_cells()}, {"faces", m.n_faces()}, {"boundaries", m.boundary_names}, {"zones", m.zone_names}};
+  summary["threads"] = num_threads();
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto finish = [&](const std::string& status, const std::string& message) {
+    res.status = status;
+    res.steps = s.step_count();
+    res.time = s.time();
+    res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    // error against the exact solution where the case has one
+    if (status == "completed" && (ini.type == "sod" || ini.type == "riemann" || ini.type == "vortex") && s.time() > 0) {
+      const auto w = s.primitive();
+      double l1 = 0, l2 = 0, vol = 0;
+      std::unique_ptr<ExactRiemann> ex;
+      if (ini.type != "vortex")
+        ex = std::make_unique<ExactRiemann>(std::array<double, 3>{ini.left.rho, ini.left.vel[ini.axis], ini.left.p},
+                                            std::array<double, 3>{ini.right.rho, ini.right.vel[ini.axis], ini.right.p}, gamma);
+      for (int cc = 0; cc < m.n_cells(); ++cc) {
+        const double* x = &m.cell_centroid[3 * static_cast<std::size_t>(cc)];
+        double re;
+        if (ex) {
+          re = ex->sample((x[ini.axis] - ini.x0) / s.time())[0];
+        } else {
+          double we[5];
+          ini.vortex.primitive(x[0], x[1], s.time(), we);
+          re = we[0];
+        }
+        const double d = w[5 * static_cast<std::size_t>(cc)] - re, V = m.cell_volume[static_cast<std::size_t>(cc)];
+        l1 += std::abs(d) * V;
+        l2 += d * d * V;
+        vol += V;
+      }
+      res.l1_rho = l1 / vol;
+      res.l2_rho = std::sqrt(l2 / vol);
+      summary["error_vs_exact"] = {{"l1_rho", res.l1_rho}, {"l2_rho", res.l2_rho}};
+    }
+    const Totals t1 = s.totals();
+    summary["status"] = status;
+    if (!message.empty()) summary["message"] = message;
+    summary["steps"] = res.steps;
+    summary["time"] = res.time;
+    summary["wall_s"] = res.wall_s;
+    summary["fields_written"] = n_written;
+    summary["totals_initial"] = {{"mass", t0.mass}, {"energy", t0.energy}};
+    summary["totals_final"] = {{"mass", t1.mass}, {"energy", t1.energy}};
+    io::write_file_atomic(opt.out_dir / "history.csv", hist);
+    io::write_file_atomic(opt.out_dir / "summary.json", summary.dump(2) + "\n");
+  };
+  double res0 = -1;
+  try {
+    while (s.step_count() < c.max_steps && (c.t_end <= 0 || c.time.local_time_step || s.time() < c.t_end - 1e-12 * c.t_end)) {
+      TimeOptions to = c.time;
+      if (c.t_end > 0 && !c.time.local_time_step) {
+        const double dt = to.dt > 0 ? to.dt : s.stable_dt(to.integrator == Integrator::crank_nicolson_rrk ? to.cfl : to.cfl);
+        to.dt = std::min(dt, c.t_end - s.time());
+      }
+      const StepInfo in = s.step(to);
+      if (s.step_count() % c.history_every == 0) add_hist(in);
+      if (c.fields_every > 0 && s.step_count() % c.fields_every == 0) write_fields(fmt::format("flow_{:06d}.vtu", s.step_count()));
+      if (res0 < 0) res0 = in.density_residual > 0 ? in.density_residual : 1.0;
+      if (c.steady_drop > 0 && in.density_residual / res0 < c.steady_drop) break;
+    }
+  } catch (const PhysicsError& e) {
+    // the solver restored the last good state: write it, then stop the run
+    write_fields("last_good.vtu");
+    finish("physics_error", e.what());
+    lg->error("{}", e.what());
+    throw;
+  }
+  if (c.fields_every == 0 || s.step_count() % c.fields_every != 0) write_fields(fmt::format("flow_{:06d}.vtu", s.step_count()));
+  finish("completed", "");
+  lg->info("{}: {} cells, {} steps, t = {:.6g}, {:.2f} s", opt.case_file.string(), res.cells, res.steps, res.time, res.wall_s);
+  return res;
+}
+
+}  // namespace evtol::flow
