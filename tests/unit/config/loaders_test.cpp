@@ -371,9 +371,9 @@ const BrokenCase kBroken[] = {
 };
 
 INSTANTIATE_TEST_SUITE_P(Config, BrokenInput, ::testing::ValuesIn(kBroken),
-                         [](const ::testing::TestParamInfo<BrokenCase>& info) {
-                           std::string n = info.param.file;
-                           n = n.substr(0, n.find('.')) + "_" + std::to_string(info.index);
+                         [](const ::testing::TestParamInfo<BrokenCase>& p) {
+                           std::string n = p.param.file;
+                           n = n.substr(0, n.find('.')) + "_" + std::to_string(p.index);
                            return n;
                          });
 
