@@ -33,24 +33,24 @@ inline std::vector<evtol::sdk::ParamSpec> cascade_schema() {
           .choices({"route", "altitude_hold", "step"})
           .def("route"),
       Real("kp_pos_xy", "1/s", "horizontal position gain (position error -> velocity setpoint)")
-          .range(0.0, 100.0).def(0.8),
+          .range(0.0, 1e4).def(0.8),
       Real("kp_pos_z", "1/s", "altitude gain (altitude error -> climb-rate setpoint)")
-          .range(0.0, 100.0).def(1.0),
+          .range(0.0, 1e4).def(1.0),
       Real("kp_vel_xy", "1/s", "horizontal velocity P gain -> target acceleration")
-          .range(0.0, 1000.0).def(1.5),
-      Real("ki_vel_xy", "1/s^2", "horizontal velocity I gain").range(0.0, 1000.0).def(0.1),
+          .range(0.0, 1e4).def(1.5),
+      Real("ki_vel_xy", "1/s^2", "horizontal velocity I gain").range(0.0, 1e4).def(0.1),
       Real("kd_vel_xy", "", "horizontal velocity D gain (on measured acceleration)")
           .range(0.0, 100.0).def(0.0),
       Real("kp_vel_z", "1/s", "vertical velocity P gain -> target acceleration")
-          .range(0.0, 1000.0).def(2.0),
-      Real("ki_vel_z", "1/s^2", "vertical velocity I gain").range(0.0, 1000.0).def(0.2),
+          .range(0.0, 1e4).def(2.0),
+      Real("ki_vel_z", "1/s^2", "vertical velocity I gain").range(0.0, 1e4).def(0.2),
       Real("kd_vel_z", "", "vertical velocity D gain (on measured acceleration)")
           .range(0.0, 100.0).def(0.0),
       Vec3("kp_att", "1/s", "attitude P gains roll, pitch, yaw (quaternion error -> rate setpoint)")
-          .range(0.0, 1000.0).def(4.0, 4.0, 2.0),
+          .range(0.0, 1e4).def(4.0, 4.0, 2.0),
       Vec3("kp_rate", "1/s", "body-rate P gains p, q, r -> angular acceleration")
-          .range(0.0, 10000.0).def(15.0, 15.0, 8.0),
-      Vec3("ki_rate", "1/s^2", "body-rate I gains").range(0.0, 10000.0).def(1.0, 1.0, 0.5),
+          .range(0.0, 1e5).def(15.0, 15.0, 8.0),
+      Vec3("ki_rate", "1/s^2", "body-rate I gains").range(0.0, 1e6).def(1.0, 1.0, 0.5),
       Vec3("kd_rate", "", "body-rate D gains (on measured angular acceleration)")
           .range(0.0, 100.0).def(0.0, 0.0, 0.0),
       Real("v_max_xy_m_s", "m/s", "largest horizontal speed setpoint").range(0.1, 100.0).def(5.0),
@@ -71,7 +71,7 @@ inline std::vector<evtol::sdk::ParamSpec> cascade_schema() {
       Real("vel_integral_limit_m_s2", "m/s^2", "bound on each velocity integrator's output")
           .range(0.0, 20.0).def(1.0),
       Real("rate_integral_limit_rad_s2", "rad/s^2", "bound on each rate integrator's output")
-          .range(0.0, 100.0).def(1.0),
+          .range(0.0, 1e4).def(1.0),
       Real("derivative_filter_s", "s", "time constant of the low-pass on measured derivatives")
           .range(0.0, 1.0).def(0.01),
       Bool("use_speed_hints", "cap the horizontal speed at the route's speed_hint_m_s").def(true),

@@ -1,0 +1,100 @@
+// `evtolsim tune SCENARIO [--write FILE] [--axes x,z,...]`: Ziegler–Nichols tuning of the
+// scenario's controller on the control model (evtol/tune/tune.hpp), printed as a table and
+// optionally written into a scenario, vehicle or vehicle-spec YAML file (atomically).
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "evtol/config/scenario.hpp"
+#include "evtol/plugin/registry.hpp"
+#include "evtol/tune/tune.hpp"
+
+namespace evtol::app {
+namespace {
+
+struct TuneCliOptions {
+  std::string scenario;
+  std::string write;
+  std::string axes = "roll,pitch,yaw,z,x";
+  double overshoot_pct = 1.0;
+  std::vector<std::string> sets;
+  std::vector<std::string> plugin_paths;
+};
+
+std::vector<std::string> split_csv(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+void run_tune(const TuneCliOptions& o) {
+  const config::ScenarioConfig scenario = config::load_scenario(o.scenario, o.sets);
+  plugin::Registry reg;
+  std::vector<std::filesystem::path> dirs(o.plugin_paths.begin(), o.plugin_paths.end());
+  reg.scan(plugin::search_path({.cli = dirs, .scenario = scenario.plugin_paths}));
+  tune::TuneOptions opt;
+  opt.axes = split_csv(o.axes);
+  opt.overshoot_limit = o.overshoot_pct / 100.0;
+  const tune::TuneResult res = tune::tune(scenario, reg, opt);
+
+  std::printf("Ziegler-Nichols tuning of '%s' for vehicle '%s' (control model; criterion: step "
+              "overshoot < %.3g %%)\n\n",
+              res.controller.c_str(), scenario.vehicle.name.c_str(), o.overshoot_pct);
+  std::printf("| loop       | gain key      |      K_u |   T_u [s] |       kp |       ki |       kd "
+              "| overshoot | rise [s] | refine | runs |\n");
+  std::printf("|------------|---------------|----------|-----------|----------|----------|--------"
+              "--|-----------|----------|--------|------|\n");
+  for (const auto& l : res.loops) {
+    std::printf("| %-10s | %-13s | %8.4g | %9.4g | %8.4g | %8.4g | %8.4g | %8.2f%% | %8.3g | %6d "
+                "| %4d |%s\n",
+                l.loop.c_str(), l.gain_key.c_str(), l.k_u, l.t_u_s, l.kp, l.ki, l.kd,
+                100.0 * l.overshoot, l.rise_time_s, l.refinements, l.simulations,
+                l.has_ultimate ? "" : "  (no ultimate gain found: gains kept)");
+  }
+  std::printf("\n%s: %s\n", res.controller.c_str(), res.gains_flow_yaml().c_str());
+  if (!o.write.empty()) {
+    tune::write_gains(o.write, res);
+    std::printf("gains written to %s\n", o.write.c_str());
+  }
+}
+
+void setup_tune_command(CLI::App& root, CommandContext& ctx) {
+  auto opt = std::make_shared<TuneCliOptions>();
+  CLI::App* cmd = root.add_subcommand(
+      "tune",
+      "Find controller gains by Ziegler-Nichols on the control model (ultimate gain and period "
+      "per loop, then reduced until a step shows no overshoot); print them and optionally write "
+      "them into a scenario, vehicle or vehicle-spec YAML file");
+  cmd->add_option("scenario", opt->scenario, "Scenario YAML (vehicle + controller)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--write", opt->write,
+                  "YAML file to write the gains into: a scenario (controller.params) or a vehicle "
+                  "/ vehicle spec (controller_defaults.<controller>)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--axes", opt->axes, "Comma-separated axes to tune: roll,pitch,yaw,z,x")
+      ->capture_default_str();
+  cmd->add_option("--overshoot-pct", opt->overshoot_pct,
+                  "Largest accepted step overshoot in percent")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--set", opt->sets, "Scenario override KEY.PATH=VALUE (repeatable)");
+  cmd->add_option("--plugin-path", opt->plugin_paths,
+                  "Extra folder with plugin .so files (repeatable)");
+  cmd->callback([opt, &ctx] {
+    run_tune(*opt);
+    ctx.exit_code = 0;
+  });
+}
+
+}  // namespace
+
+EVTOL_REGISTER_COMMAND("tune", 35, setup_tune_command);
+
+}  // namespace evtol::app
