@@ -1,6 +1,7 @@
 #include "evtol/body/mixer.hpp"
 
 #include <Eigen/Geometry>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -49,8 +50,12 @@ Mixer::Mixer(std::span<const RotorSpec> rotors, const Eigen::Vector3d& cg_body_m
   }
   // Mean thrust axis, weighted by A: T is measured along it (body +z for the shipped vehicles).
   Eigen::Vector3d axis_sum = Eigen::Vector3d::Zero();
-  for (const auto& r : rotors) axis_sum += r.thrust_coeff_N_s2 * r.axis_body.normalized();
-  if (axis_sum.norm() < 1e-12) {
+  double a_total = 0.0;
+  for (const auto& r : rotors) {
+    axis_sum += r.thrust_coeff_N_s2 * r.axis_body.normalized();
+    a_total += std::abs(r.thrust_coeff_N_s2);
+  }
+  if (!(axis_sum.norm() > 1e-9 * a_total)) {
     throw ConfigError(where, "rotors",
                       "the rotor axes cancel out: no net thrust direction for the mixer");
   }

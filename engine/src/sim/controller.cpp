@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include "evtol/core/error.hpp"
+#include "evtol/plugin/registry.hpp"
 
 namespace evtol::sim {
 namespace {
@@ -63,7 +64,31 @@ class AbiController final : public Controller {
   std::array<char, 1024> err_{};
 };
 
+class InstanceController final : public Controller {
+ public:
+  explicit InstanceController(plugin::ControllerInstance inst) : inst_(std::move(inst)) {
+    empty_route_.struct_size = sizeof(evtol_route_view);
+    empty_route_.switch_threshold_m = 0.3;
+  }
+  [[nodiscard]] std::string name() const override { return inst_.info().name; }
+  void reset(const evtol_state& initial, const evtol_route_view* route) override {
+    inst_.reset(initial, route ? *route : empty_route_);
+  }
+  void update(const evtol_state& state, const evtol_route_view* route, double dt_s,
+              evtol_command& out) override {
+    inst_.update(state, route ? *route : empty_route_, dt_s, out);
+  }
+
+ private:
+  plugin::ControllerInstance inst_;
+  evtol_route_view empty_route_{};
+};
+
 }  // namespace
+
+std::unique_ptr<Controller> make_instance_controller(plugin::ControllerInstance instance) {
+  return std::make_unique<InstanceController>(std::move(instance));
+}
 
 std::unique_ptr<Controller> make_callback_controller(ControlCallback update, ResetCallback reset,
                                                      std::string name) {

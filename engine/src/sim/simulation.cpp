@@ -137,9 +137,13 @@ struct Simulation::Impl {
     state.quat_world_from_body = body::rpy_to_quat(attitude_fixed ? s.constraint.attitude_rpy_rad
                                                                   : s.initial.attitude_rpy_rad);
     state.omega_body_rad_s = attitude_fixed ? Eigen::Vector3d::Zero() : s.initial.omega_body_rad_s;
-    for (std::size_t i = 0; i < n; ++i) {
-      omega_cmd[i] = s.initial.rotors_at_hover ? rotors[i].omega_hover_rad_s
-                                               : rotors[i].omega_min_rad_s;
+    if (s.initial.rotors_at_hover) {
+      // Trimmed hover: the allocation of (m g, 0, 0, 0), so a vehicle whose nominal hover speed
+      // does not balance its weight exactly (or whose CG is offset) still starts in equilibrium.
+      const Eigen::Vector4d u(s.vehicle.mass_kg * body::kStandardGravity_m_s2, 0.0, 0.0, 0.0);
+      mixer.mix(u, omega_cmd);
+    } else {
+      for (std::size_t i = 0; i < n; ++i) omega_cmd[i] = rotors[i].omega_min_rad_s;
     }
     motors.set_omega(omega_cmd);
     motors.set_command(omega_cmd);

@@ -2,6 +2,7 @@
 // Rotors and their motors: the geometry the mixer and the rigid body need, and the first-order
 // motor lag dω/dt = (ω_cmd − ω)/τ with the command clamped to [ω_min, ω_max].
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <span>
 #include <vector>
 

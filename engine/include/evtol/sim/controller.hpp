@@ -7,6 +7,10 @@
 
 #include "evtol/plugin/abi.h"
 
+namespace evtol::plugin {
+class ControllerInstance;
+}
+
 namespace evtol::sim {
 
 class Controller {
@@ -34,5 +38,9 @@ std::unique_ptr<Controller> make_callback_controller(ControlCallback update,
 /// must outlive the Simulation). The plugin's error text is thrown as RuntimeError.
 std::unique_ptr<Controller> make_abi_controller(const evtol_plugin_descriptor* descriptor,
                                                 void* self);
+
+/// Wraps (and owns) a controller created by the plugin registry. Without a route, the plugin
+/// sees an empty route view (waypoint_count 0).
+std::unique_ptr<Controller> make_instance_controller(plugin::ControllerInstance instance);
 
 }  // namespace evtol::sim

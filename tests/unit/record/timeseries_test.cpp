@@ -1,0 +1,112 @@
+#include "evtol/record/timeseries.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "evtol/record/run_summary.hpp"
+
+namespace evtol::record {
+namespace {
+
+std::filesystem::path temp_dir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("evtol_record_" + name + "_" +
+                                                      std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+std::vector<std::string> lines_of(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+TEST(TimeSeries, ColumnsAreExactlyTheDocumentedOnes) {
+  const auto c = timeseries_columns(2);
+  const std::vector<std::string> expected = {
+      "t", "phase", "x", "y", "z", "vx", "vy", "vz", "ax", "ay", "az", "ax_body", "ay_body",
+      "az_body", "fx_body", "fy_body", "fz_body", "roll", "pitch", "yaw", "p", "q", "r",
+      "target_x", "target_y", "target_z", "Fx", "Fy", "Fz", "thrust_total", "thrust_cmd_total",
+      "omega_cmd_1", "omega_1", "thrust_1", "torque_1", "omega_cmd_2", "omega_2", "thrust_2",
+      "torque_2"};
+  EXPECT_EQ(c, expected);
+  // The numeric indices match (the row has no `phase`).
+  EXPECT_EQ(c[kThrustCmdTotal + 1], "thrust_cmd_total");
+  EXPECT_EQ(c[kFixedCount + 1], "omega_cmd_1");
+  EXPECT_EQ(c[kZ + 1], "z");
+}
+
+TEST(TimeSeries, CsvIsFlushedAsItGrows) {
+  const auto dir = temp_dir("flush");
+  const auto cols = timeseries_columns(1);
+  CsvTimeSeriesWriter w(dir / "timeseries.csv", /*flush_every_rows=*/4);
+  w.begin(cols);
+  std::vector<double> row(cols.size() - 1, 0.0);
+  for (int i = 0; i < 10; ++i) {
+    row[0] = 0.002 * i;
+    row[kZ] = 1.0 / 3.0;
+    w.row(row, "ascent");
+  }
+  // 8 rows must be on disk already (two flushes), before end().
+  auto lines = lines_of(dir / "timeseries.csv");
+  EXPECT_EQ(lines.size(), 1u + 8u);
+  w.end();
+  lines = lines_of(dir / "timeseries.csv");
+  ASSERT_EQ(lines.size(), 11u);
+  EXPECT_EQ(lines[0].substr(0, 16), "t,phase,x,y,z,vx");
+  EXPECT_THAT(lines[2], ::testing::StartsWith("0.002,ascent,0,0,0.3333333333,"));
+  // Every row has as many fields as the header.
+  const auto count = [](const std::string& s) { return std::count(s.begin(), s.end(), ','); };
+  for (const auto& l : lines) EXPECT_EQ(count(l), count(lines[0]));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TimeSeries, UnwritableFileNamesThePath) {
+  CsvTimeSeriesWriter w("/nonexistent_dir_evtol/timeseries.csv");
+  try {
+    w.begin(timeseries_columns(1));
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("/nonexistent_dir_evtol/timeseries.csv"));
+  }
+}
+
+TEST(TimeSeries, MemorySeriesKeepsColumns) {
+  MemoryTimeSeries m;
+  m.begin(timeseries_columns(1));
+  std::vector<double> row(timeseries_columns(1).size() - 1, 1.5);
+  m.row(row, "hover");
+  EXPECT_EQ(m.rows(), 1u);
+  EXPECT_EQ(m.column("thrust_1")[0], 1.5);
+  EXPECT_THROW((void)m.column("nope"), std::out_of_range);
+}
+
+TEST(RunSummary, JsonHasTheAgreedKeys) {
+  RunSummary s;
+  s.completed = true;
+  s.duration_s = 12.5;
+  s.phases = {{"ascent", 0.0, 3.0}, {"descent", 3.0, 12.5}};
+  s.saturation_steps = 4;
+  const auto dir = temp_dir("json");
+  write_run_json(dir / "run.json", s);
+  std::ifstream in(dir / "run.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string j = ss.str();
+  for (const char* key : {"\"completed\": true", "\"duration_s\": 12.5", "\"final_position_error_m\"",
+                          "\"max_cross_track_m\"", "\"max_altitude_overshoot_m\"", "\"phases\"",
+                          "\"t_start_s\"", "\"t_end_s\"", "\"saturation_steps\": 4",
+                          "\"wall_time_s\"", "\"real_time_factor\"", "\"vehicle\"",
+                          "\"controller\""}) {
+    EXPECT_THAT(j, ::testing::HasSubstr(key));
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace evtol::record
