@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "evtol/flow/exact.hpp"
@@ -18,13 +19,13 @@ struct SodErrors {
   int cells = 0, steps = 0;
 };
 
-SodErrors run_sod(int nx, flow::Integrator integ, double cfl, int order = 2) {
+SodErrors run_sod(int nx, flow::Integrator integ, double cfl, int order = 2, double perturb = 0.0) {
   mesh::BoxSpec box;
   box.hi[0] = 1.0;
   box.hi[1] = box.hi[2] = 1.0 / nx;  // one cube across, 6 tets per cube
   box.n[0] = nx;
   box.n[1] = box.n[2] = 1;
-  box.perturb = 0.2;
+  box.perturb = perturb;  // nodes moved along x by up to perturb * h
   box.seed = 7;
   const mesh::TetMesh m = mesh::build_tet_mesh(mesh::make_box_tets(box), "sod tube");
   flow::SchemeOptions sch;
@@ -61,6 +62,16 @@ SodErrors run_sod(int nx, flow::Integrator integ, double cfl, int order = 2) {
     e.p += std::abs(w[5 * c + 4] - r[2]) * V;
     vol += V;
   }
+  if (const char* out = std::getenv("EVTOL_SOD_PROFILE_OUT"); out && nx == 200 && integ == flow::Integrator::ssp_rk3 && order == 2 && perturb > 0) {
+    if (FILE* fp = std::fopen(out, "w")) {  // x rho u p rho_exact u_exact p_exact, for the docs figure
+      for (int c = 0; c < m.n_cells(); ++c) {
+        const double x = m.cell_centroid[3 * c];
+        const auto r = ex.sample((x - 0.5) / s.time());
+        std::fprintf(fp, "%.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", x, w[5 * c], w[5 * c + 1], w[5 * c + 4], r[0], r[1], r[2]);
+      }
+      std::fclose(fp);
+    }
+  }
   e.rho /= vol;
   e.u /= vol;
   e.p /= vol;
@@ -82,7 +93,7 @@ TEST(EulerSod, ExactRiemannStarState) {
 TEST(EulerSod, SecondOrderRk3ConvergesAtFirstOrder) {
   const int grids[3] = {100, 200, 400};
   SodErrors e[3];
-  std::printf("Sod, MUSCL + Venkatakrishnan, SSP-RK3 CFL 0.8, t = 0.2, L1 errors (per unit length)\n");
+  std::printf("Sod, Kuhn tets (6 per cube, one cube across), MUSCL + Venkatakrishnan, SSP-RK3 CFL 0.8, t = 0.2, L1 errors\n");
   std::printf("%8s %8s %6s %12s %12s %12s\n", "nx", "cells", "steps", "L1(rho)", "L1(u)", "L1(p)");
   for (int i = 0; i < 3; ++i) {
     e[i] = run_sod(grids[i], flow::Integrator::ssp_rk3, 0.8);
@@ -97,17 +108,19 @@ TEST(EulerSod, SecondOrderRk3ConvergesAtFirstOrder) {
     EXPECT_GT(ou, 0.6);
     EXPECT_GT(op, 0.6);
   }
-  EXPECT_LT(e[2].rho, 0.006);
-  EXPECT_LT(e[2].u, 0.012);
-  EXPECT_LT(e[2].p, 0.005);
+  EXPECT_LT(e[2].rho, 0.002);
+  EXPECT_LT(e[2].u, 0.004);
+  EXPECT_LT(e[2].p, 0.002);
 }
 
 TEST(EulerSod, FirstOrderAndCrankNicolsonRrk) {
-  const SodErrors e1 = run_sod(200, flow::Integrator::ssp_rk3, 0.8, 1);
-  const SodErrors e2 = run_sod(200, flow::Integrator::ssp_rk3, 0.8, 2);
-  const SodErrors cn = run_sod(200, flow::Integrator::crank_nicolson_rrk, 0.8, 2);
-  std::printf("nx = 200: L1(rho) first order %.4e, MUSCL RK3 %.4e, MUSCL CN+RRK %.4e (%d steps)\n", e1.rho, e2.rho,
+  // on a jittered tube (nodes moved along x by up to 0.2 h)
+  const SodErrors e1 = run_sod(200, flow::Integrator::ssp_rk3, 0.8, 1, 0.2);
+  const SodErrors e2 = run_sod(200, flow::Integrator::ssp_rk3, 0.8, 2, 0.2);
+  const SodErrors cn = run_sod(200, flow::Integrator::crank_nicolson_rrk, 2.0, 2, 0.2);  // dt = 2x explicit limit
+  std::printf("jittered nx = 200: L1(rho) first order %.4e, MUSCL RK3 CFL 0.8 %.4e, MUSCL CN+RRK CFL 2 %.4e (%d steps)\n", e1.rho, e2.rho,
               cn.rho, cn.steps);
   EXPECT_LT(e2.rho, 0.8 * e1.rho);   // MUSCL beats first order
-  EXPECT_LT(cn.rho, 1.3 * e2.rho);   // CN + RRK inner iterations is as accurate as RK3 at the same dt
+  EXPECT_LT(e2.rho, 0.0035);
+  EXPECT_LT(cn.rho, 1.5 * e2.rho);   // CN + RRK at 2.5x RK3's step stays close to RK3's accuracy
 }

@@ -35,7 +35,7 @@ SphereResult run_sphere(const std::string& file, int max_iter) {
   EXPECT_GE(wall, 0);
   bcs[static_cast<std::size_t>(wall)].type = flow::BcType::slip_wall;
   flow::SchemeOptions sch;
-  sch.venkat_k = 10.0;
+  sch.venkat_k = 1.0;  // eps^2 = (K h)^3: K = 1 keeps the limiter active on this grid (h ~ 0.1)
   flow::EulerSolver s(m, sch, bcs);
   s.set_primitive([&](const double*, double* w) {
     w[0] = 1.0;
@@ -46,7 +46,7 @@ SphereResult run_sphere(const std::string& file, int max_iter) {
   flow::TimeOptions to;
   to.integrator = flow::Integrator::ssp_rk3;
   to.local_time_step = true;
-  to.cfl = 1.5;
+  to.cfl = 0.8;
   SphereResult r;
   r.cells = m.n_cells();
   double res0 = 0;
@@ -94,7 +94,7 @@ TEST(EulerSphere, CpAgainstPotentialFlowAndDragFalls) {
   const std::string dir = std::string(EVTOL_TEST_DATA_DIR) + "/flow/";
   const SphereResult c = run_sphere(dir + "sphere_h0.12.msh", 1500);
   const SphereResult f = run_sphere(dir + "sphere_h0.08.msh", 1500);
-  std::printf("sphere M = 0.3, MUSCL + Venkatakrishnan (K = 10), local-dt SSP-RK3\n");
+  std::printf("sphere M = 0.3, MUSCL + Venkatakrishnan (K = 1), local-dt SSP-RK3\n");
   std::printf("%8s %6s %10s %14s %14s %10s\n", "cells", "iters", "res.drop", "mean|dCp|<120", "max|dCp|<120", "C_D");
   for (const auto* r : {&c, &f})
     std::printf("%8d %6d %10.2e %14.4f %14.4f %10.4f\n", r->cells, r->iterations, r->residual_drop, r->cp_err_mean,
