@@ -2,6 +2,7 @@
 // Helpers of the plugin tests: temp folders, requests built from a scenario file the way the
 // scenario loader builds them (params kept as YAML text, positions of `type:` and `params:`).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
