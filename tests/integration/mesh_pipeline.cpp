@@ -70,7 +70,7 @@ TEST_F(MeshPipeline, WritesGridAndReport) {
   long sum = 0;
   for (const auto& [name, n] : r.at("cells_per_domain").items()) sum += n.get<long>();
   EXPECT_EQ(sum, r.at("cells_total").get<long>());
-  EXPECT_EQ(r.at("cells_per_domain").size(), 3u);
+  EXPECT_EQ(r.at("cells_per_domain").size(), 5u);  // body + rotor_1, rotor_2 + 2 pad rotors
   EXPECT_GT(r.at("cells_per_domain").at("domain_rotor_1").get<long>(), 500);
   EXPECT_LT(r.at("cells_total").get<long>(), 400000);
   EXPECT_GT(r.at("min_dihedral_deg").get<double>(), 0.5);

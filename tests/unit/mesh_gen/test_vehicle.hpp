@@ -32,11 +32,14 @@ inline geometry::SurfaceMesh box_surface(const std::string& name, const Eigen::V
 }
 
 struct TestRotor {
+  TestRotor(std::string n, Eigen::Vector3d p, Eigen::Vector3d a = Eigen::Vector3d::UnitZ(),
+            std::string coaxial = "", std::string s = "ccw")
+      : name(std::move(n)), position_m(p), axis(a), partner(std::move(coaxial)), spin(std::move(s)) {}
   std::string name;
   Eigen::Vector3d position_m;
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d axis;
   std::string partner;  ///< coaxial partner name or ""
-  std::string spin = "ccw";
+  std::string spin;
 };
 
 struct TestVehicleSpec {
@@ -80,7 +83,12 @@ inline fs::path write_test_vehicle(const fs::path& dir, const TestVehicleSpec& s
       "  omega_min_rad_s: 10\n  omega_max_rad_s: 300\n  omega_hover_rad_s: 150\n"
       "  blade_meshes: [{{file: blades.stl, scale: 1.0}}]\nrotors:\n",
       s.name, s.diameter_m);
-  for (const auto& r : s.rotors) {
+  // The vehicle loader wants >= 4 rotors: pad with rotors well away (y = -1.5 m) from the ones
+  // a test is about.
+  std::vector<TestRotor> rotors = s.rotors;
+  for (int k = 0; rotors.size() < 4; ++k)
+    rotors.emplace_back(fmt::format("pad_{}", k + 1), Eigen::Vector3d(-1.0 + 1.0 * k, -1.5, 0.4));
+  for (const auto& r : rotors) {
     y += fmt::format("  - {{name: {}, position_m: [{}, {}, {}], axis: [{}, {}, {}], spin: {}{}}}\n", r.name,
                      r.position_m.x(), r.position_m.y(), r.position_m.z(), r.axis.x(), r.axis.y(),
                      r.axis.z(), r.spin, r.partner.empty() ? "" : ", coaxial_partner: " + r.partner);
