@@ -52,9 +52,13 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string>& 
 }
 
 // ---------------------------------------------------------------- document
+/// (key path, whole assignment) of each --set applied, in order.
+using OverrideList = std::vector<std::pair<std::string, std::string>>;
+
 struct YamlDocument::Impl {
   std::string file;
   YAML::Node root;
+  OverrideList overrides;
 };
 
 namespace {
@@ -64,7 +68,7 @@ SourceLocation loc_of(const std::string& file, const YAML::Mark& m) {
 }
 YamlDocument::Impl parse(const std::string& text, const std::string& name) {
   try {
-    return YamlDocument::Impl{name, YAML::Load(text)};
+    return YamlDocument::Impl{name, YAML::Load(text), {}};
   } catch (const YAML::ParserException& e) {
     throw ConfigError(loc_of(name, e.mark), "", "YAML syntax error: " + e.msg);
   }
@@ -72,11 +76,16 @@ YamlDocument::Impl parse(const std::string& text, const std::string& name) {
 std::string kind_name(const YAML::Node& n) {
   if (!n.IsDefined()) return "missing";
   switch (n.Type()) {
-    case YAML::NodeType::Map: return "mapping";
-    case YAML::NodeType::Sequence: return "sequence";
-    case YAML::NodeType::Scalar: return "scalar";
-    case YAML::NodeType::Null: return "null";
-    default: return "missing";
+    case YAML::NodeType::Map:
+      return "mapping";
+    case YAML::NodeType::Sequence:
+      return "sequence";
+    case YAML::NodeType::Scalar:
+      return "scalar";
+    case YAML::NodeType::Null:
+      return "null";
+    default:
+      return "missing";
   }
 }
 std::string describe(const YAML::Node& n) {
@@ -182,6 +191,7 @@ void YamlDocument::set(const std::string& assignment) {
       throw ConfigError(SourceLocation{"--set", 0, 0}, path, "parent is not a mapping");
     parent[last.key] = value;
   }
+  impl_->overrides.emplace_back(path, assignment);
 }
 
 // ---------------------------------------------------------------- reader
@@ -192,6 +202,20 @@ struct MapReader::Impl {
   DiagnosticList* diags = nullptr;
   std::set<std::string> used;
   bool valid = true;
+  std::shared_ptr<const OverrideList> overrides;  // of the document, when this reader was made
+
+  /// Values set by --set carry no position in the file: report them at the override instead.
+  [[nodiscard]] std::optional<SourceLocation> overridden(const std::string& full_path) const {
+    if (!overrides) return std::nullopt;
+    for (auto it = overrides->rbegin(); it != overrides->rend(); ++it) {
+      const std::string& p = it->first;
+      const bool same = full_path == p;
+      const bool under = full_path.size() > p.size() && full_path.compare(0, p.size(), p) == 0 &&
+                         (full_path[p.size()] == '.' || full_path[p.size()] == '[');
+      if (same || under) return SourceLocation{"--set " + it->second, 0, 0};
+    }
+    return std::nullopt;
+  }
 
   [[nodiscard]] const YAML::Node& cnode() const { return node; }
   [[nodiscard]] std::string key_path(std::string_view key) const {
@@ -213,7 +237,7 @@ struct MapReader::Impl {
     return m.is_null() ? here() : loc_of(file, m);
   }
   void report(const YAML::Node& n, std::string_view key, const std::string& msg) const {
-    if (diags) diags->add(at(n), key_path(key), msg);
+    if (diags) diags->add(overridden(key_path(key)).value_or(at(n)), key_path(key), msg);
   }
 };
 
@@ -227,6 +251,7 @@ MapReader YamlDocument::root_map(DiagnosticList& diags) const {
   impl->file = impl_->file;
   impl->node = impl_->root;
   impl->diags = &diags;
+  impl->overrides = std::make_shared<const OverrideList>(impl_->overrides);
   if (!impl_->root.IsMap()) {
     diags.add(loc_of(impl_->file, impl_->root.Mark()), "",
               "expected a YAML mapping (key: value lines) at the top of the file, got " +
@@ -244,7 +269,10 @@ bool scalar_to_double(const YAML::Node& n, double& out) {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
   if (end == s.c_str() || *end != '\0') {
-    if (s == ".inf" || s == "inf") { out = HUGE_VAL; return true; }
+    if (s == ".inf" || s == "inf") {
+      out = HUGE_VAL;
+      return true;
+    }
     return false;
   }
   out = v;
@@ -284,12 +312,17 @@ bool read_value(const Impl& r, std::string_view key, const YAML::Node& n, int& o
   out = static_cast<int>(v);
   return true;
 }
-bool read_value(const Impl& r, std::string_view key, const YAML::Node& n, bool& out,
-                const Range&) {
+bool read_value(const Impl& r, std::string_view key, const YAML::Node& n, bool& out, const Range&) {
   if (n.IsScalar()) {
     const std::string& s = n.Scalar();
-    if (s == "true" || s == "True" || s == "yes" || s == "on") { out = true; return true; }
-    if (s == "false" || s == "False" || s == "no" || s == "off") { out = false; return true; }
+    if (s == "true" || s == "True" || s == "yes" || s == "on") {
+      out = true;
+      return true;
+    }
+    if (s == "false" || s == "False" || s == "no" || s == "off") {
+      out = false;
+      return true;
+    }
   }
   r.report(n, key, "expected true or false, got " + describe(n));
   return false;
@@ -307,8 +340,9 @@ template <int N>
 bool read_fixed(const Impl& r, std::string_view key, const YAML::Node& n,
                 Eigen::Matrix<double, N, 1>& out, const Range& range) {
   if (!n.IsSequence() || n.size() != static_cast<std::size_t>(N)) {
-    r.report(n, key, "expected a " + std::to_string(N) + "-element list [" +
-                         std::string(N == 3 ? "x, y, z" : "w, x, y, z") + "], got " + describe(n));
+    r.report(n, key,
+             "expected a " + std::to_string(N) + "-element list [" +
+                 std::string(N == 3 ? "x, y, z" : "w, x, y, z") + "], got " + describe(n));
     return false;
   }
   Eigen::Matrix<double, N, 1> v;
@@ -350,8 +384,9 @@ bool read_value(const Impl& r, std::string_view key, const YAML::Node& n, Eigen:
     for (int i = 0; i < 3; ++i) {
       const YAML::Node row = n[static_cast<std::size_t>(i)];
       if (!row.IsSequence() || row.size() != 3) {
-        r.report(row, key, "expected a 3x3 matrix as three 3-element rows, got row " +
-                               std::to_string(i) + " = " + describe(row));
+        r.report(row, key,
+                 "expected a 3x3 matrix as three 3-element rows, got row " + std::to_string(i) +
+                     " = " + describe(row));
         return false;
       }
       for (int j = 0; j < 3; ++j) {
@@ -364,7 +399,8 @@ bool read_value(const Impl& r, std::string_view key, const YAML::Node& n, Eigen:
   } else {
     r.report(n, key,
              "expected a 3x3 matrix [[xx,xy,xz],[xy,yy,yz],[xz,yz,zz]] or a diagonal [xx,yy,zz], "
-             "got " + describe(n));
+             "got " +
+                 describe(n));
     return false;
   }
   out = m;
@@ -426,12 +462,12 @@ bool visit(MapReader::Impl& r, std::string_view key, T& out, const Range& range,
 }
 }  // namespace detail
 
-#define EVTOL_READER_PAIR(TYPE, ...)                                               \
-  bool MapReader::required(std::string_view key, TYPE& out __VA_ARGS__) {          \
-    return detail::visit(*impl_, key, out, EVTOL_RANGE_ARG, true);                 \
-  }                                                                                \
-  bool MapReader::optional(std::string_view key, TYPE& out __VA_ARGS__) {          \
-    return detail::visit(*impl_, key, out, EVTOL_RANGE_ARG, false);                \
+#define EVTOL_READER_PAIR(TYPE, ...)                                      \
+  bool MapReader::required(std::string_view key, TYPE& out __VA_ARGS__) { \
+    return detail::visit(*impl_, key, out, EVTOL_RANGE_ARG, true);        \
+  }                                                                       \
+  bool MapReader::optional(std::string_view key, TYPE& out __VA_ARGS__) { \
+    return detail::visit(*impl_, key, out, EVTOL_RANGE_ARG, false);       \
   }
 #define EVTOL_RANGE_ARG range
 EVTOL_READER_PAIR(double, , const Range& range)
@@ -441,7 +477,8 @@ EVTOL_READER_PAIR(Eigen::Vector4d, , const Range& range)
 EVTOL_READER_PAIR(std::vector<double>, , const Range& range)
 EVTOL_READER_PAIR(std::vector<Eigen::Vector3d>, , const Range& range)
 #undef EVTOL_RANGE_ARG
-#define EVTOL_RANGE_ARG Range {}
+#define EVTOL_RANGE_ARG \
+  Range {}
 EVTOL_READER_PAIR(bool)
 EVTOL_READER_PAIR(std::string)
 EVTOL_READER_PAIR(Eigen::Matrix3d)
@@ -509,6 +546,7 @@ MapReader child_reader(const MapReader::Impl& parent, const YAML::Node& n, std::
   impl->path = std::move(path);
   impl->node = n;
   impl->diags = parent.diags;
+  impl->overrides = parent.overrides;
   impl->valid = n.IsDefined() && n.IsMap();
   return MapReader(impl);
 }
@@ -552,7 +590,8 @@ std::vector<MapReader> MapReader::list_of_maps(std::string_view key, bool requir
     const YAML::Node e = n[i];
     const std::string p = impl_->key_path(key) + "[" + std::to_string(i) + "]";
     if (!e.IsMap()) {
-      if (impl_->diags) impl_->diags->add(impl_->at(e), p, "expected a mapping, got " + describe(e));
+      if (impl_->diags)
+        impl_->diags->add(impl_->at(e), p, "expected a mapping, got " + describe(e));
     }
     out.push_back(child_reader(*impl_, e, p));
   }
@@ -590,12 +629,18 @@ void MapReader::finish() {
     std::string msg = "unknown key '" + k + "'";
     if (auto s = did_you_mean(k, known); !s.empty()) msg += " (did you mean '" + s + "'?)";
     if (!known.empty()) msg += "; expected one of {" + join_choices(known) + "}";
-    if (impl_->diags) impl_->diags->add(loc_of(impl_->file, it->first.Mark()), impl_->key_path(k), msg);
+    if (impl_->diags)
+      impl_->diags->add(
+          impl_->overridden(impl_->key_path(k)).value_or(loc_of(impl_->file, it->first.Mark())),
+          impl_->key_path(k), msg);
   }
 }
 
 SourceLocation MapReader::where() const { return impl_->here(); }
-SourceLocation MapReader::where(std::string_view key) const { return impl_->at(impl_->get(key)); }
+SourceLocation MapReader::where(std::string_view key) const {
+  if (auto o = impl_->overridden(impl_->key_path(key))) return *o;
+  return impl_->at(impl_->get(key));
+}
 std::string MapReader::path() const { return impl_->path; }
 std::string MapReader::path(std::string_view key) const { return impl_->key_path(key); }
 const std::string& MapReader::file() const { return impl_->file; }

@@ -141,7 +141,7 @@ TEST(ScenarioLoader, OverridesApplyBeforeReading) {
   DiagnosticList diags;
   (void)load_scenario(kData / "valid/scenario.yaml", {"time.dt_s=-1"}, diags);
   ASSERT_EQ(diags.size(), 1u);
-  EXPECT_THAT(diags.items()[0].format(), HasSubstr("time.dt_s: must be > 0, got -1"));
+  EXPECT_EQ(diags.items()[0].format(), "--set time.dt_s=-1: error: time.dt_s: must be > 0, got -1");
 }
 
 TEST(ScenarioLoader, ResolvedFileReproducesTheScenarioAlone) {

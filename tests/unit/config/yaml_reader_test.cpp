@@ -133,6 +133,30 @@ TEST(YamlReader, BadOverridesNameTheOverride) {
   }
 }
 
+TEST(YamlReader, ErrorsInOverriddenValuesNameTheOverride) {
+  auto doc = YamlDocument::load_string(kDoc, "demo.yaml");
+  doc.set("mass_kg=-5");
+  doc.set("nested.inner={x: 1, z: 2}");
+  DiagnosticList diags;
+  MapReader r = doc.root_map(diags);
+  double mass = 0;
+  EXPECT_FALSE(r.required("mass_kg", mass, Range::positive()));
+  EXPECT_EQ(r.where("mass_kg").file, "--set mass_kg=-5");
+  MapReader inner = r.map("nested").map("inner");
+  double x = 0;
+  EXPECT_TRUE(inner.required("x", x));
+  inner.finish();
+  double name_len = 0;
+  EXPECT_FALSE(r.required("name", name_len));  // not overridden: located in the file
+  ASSERT_EQ(diags.size(), 3u);
+  EXPECT_EQ(diags.items()[0].format(), "--set mass_kg=-5: error: mass_kg: must be > 0, got -5");
+  EXPECT_EQ(diags.items()[1].format(),
+            "--set nested.inner={x: 1, z: 2}: error: nested.inner.z: unknown key 'z' (did you mean "
+            "'x'?); expected "
+            "one of {x}");
+  EXPECT_EQ(diags.items()[2].format(), "demo.yaml:1:7: error: name: expected a number, got 'demo'");
+}
+
 TEST(YamlReader, SyntaxErrorIsLocated) {
   try {
     (void)YamlDocument::load_string("a: [1, 2\nb: 3\n", "bad.yaml");
