@@ -45,27 +45,39 @@ void MotorBank::set_omega(std::span<const double> omega_rad_s) {
     omega_[i] = std::clamp(omega_rad_s[i], min_[i], max_[i]);
 }
 
+void MotorBank::prepare(double dt) {
+  dt_cached_ = dt;
+  decay_half_.resize(tau_.size());
+  decay_full_.resize(tau_.size());
+  for (std::size_t i = 0; i < tau_.size(); ++i) {
+    decay_half_[i] = tau_[i] > 0.0 ? std::exp(-0.5 * dt / tau_[i]) : 0.0;
+    decay_full_[i] = tau_[i] > 0.0 ? std::exp(-dt / tau_[i]) : 0.0;
+  }
+}
+
+double MotorBank::decay(std::size_t i, double h) const {
+  if (h == 0.0) return 1.0;
+  if (h == dt_cached_) return decay_full_[i];
+  if (h == 0.5 * dt_cached_) return decay_half_[i];
+  return tau_[i] > 0.0 ? std::exp(-h / tau_[i]) : 0.0;
+}
+
 // Exact solution of dω/dt = (ω_c − ω)/τ with ω_c constant: ω(h) = ω_c + (ω0 − ω_c) e^{−h/τ}.
 void MotorBank::omega_at(double h, std::span<double> out) const {
   for (std::size_t i = 0; i < omega_.size(); ++i) {
-    if (tau_[i] <= 0.0) {
-      out[i] = cmd_[i];
-    } else {
-      out[i] = cmd_[i] + (omega_[i] - cmd_[i]) * std::exp(-h / tau_[i]);
-    }
+    out[i] = tau_[i] <= 0.0 ? cmd_[i] : cmd_[i] + (omega_[i] - cmd_[i]) * decay(i, h);
   }
 }
 
 void MotorBank::omega_dot_at(double h, std::span<double> out) const {
   for (std::size_t i = 0; i < omega_.size(); ++i) {
-    out[i] = tau_[i] <= 0.0 ? 0.0 : (cmd_[i] - omega_[i]) / tau_[i] * std::exp(-h / tau_[i]);
+    out[i] = tau_[i] <= 0.0 ? 0.0 : (cmd_[i] - omega_[i]) / tau_[i] * decay(i, h);
   }
 }
 
 void MotorBank::advance(double dt) {
   for (std::size_t i = 0; i < omega_.size(); ++i) {
-    omega_[i] = tau_[i] <= 0.0 ? cmd_[i]
-                               : cmd_[i] + (omega_[i] - cmd_[i]) * std::exp(-dt / tau_[i]);
+    omega_[i] = tau_[i] <= 0.0 ? cmd_[i] : cmd_[i] + (omega_[i] - cmd_[i]) * decay(i, dt);
   }
 }
 

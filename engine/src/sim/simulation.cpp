@@ -123,6 +123,7 @@ struct Simulation::Impl {
                             s.time.control_dt_s, dt, control_every * dt);
     }
     attitude_fixed = s.constraint.type == "fixed_attitude";
+    motors.prepare(dt);
 
     omega_stage.assign(n, 0.0);
     omega_dot_stage.assign(n, 0.0);

@@ -46,12 +46,18 @@ class MotorBank {
   void omega_dot_at(double h, std::span<double> out_omega_dot_rad_s2) const;
   /// Advances the state by dt under the current command.
   void advance(double dt);
+  /// Caches e^{−h/τ} for h = dt/2 and dt (the RK4 stage times), so that omega_at/omega_dot_at
+  /// and advance() at those offsets evaluate no exponential (the loop's hot path).
+  void prepare(double dt);
 
   [[nodiscard]] std::span<const double> omega() const { return omega_; }
   [[nodiscard]] std::span<const double> command() const { return cmd_; }
 
  private:
+  [[nodiscard]] double decay(std::size_t i, double h) const;
   std::vector<double> tau_, min_, max_, omega_, cmd_;
+  std::vector<double> decay_half_, decay_full_;  // e^{−(dt/2)/τ}, e^{−dt/τ}; 0 for τ = 0
+  double dt_cached_ = -1.0;
 };
 
 }  // namespace evtol::body
