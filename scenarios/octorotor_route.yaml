@@ -4,7 +4,7 @@
 name: octorotor_route_pid
 vehicle: ../vehicles/octorotor/vehicle.yaml
 route: ../routes/four_phase.yaml
-controller: {type: pid_lookahead, params: {}}
+controller: {type: pid_lookahead, params: {lookahead_m: 12.0}}
 aero: {type: rpm, params: {}}
 initial: {position_m: [0, 0, 0], velocity_m_s: [0, 0, 0], attitude_rpy_rad: [0, 0, 0], omega_body_rad_s: [0, 0, 0], rotors_at_hover: true}
 constraint: {type: none}

@@ -38,12 +38,12 @@ inline std::vector<evtol::sdk::ParamSpec> cascade_schema() {
           .range(0.0, 1e4).def(1.0),
       Real("kp_vel_xy", "1/s", "horizontal velocity P gain -> target acceleration")
           .range(0.0, 1e4).def(1.5),
-      Real("ki_vel_xy", "1/s^2", "horizontal velocity I gain").range(0.0, 1e4).def(0.1),
+      Real("ki_vel_xy", "1/s^2", "horizontal velocity I gain").range(0.0, 1e6).def(0.1),
       Real("kd_vel_xy", "", "horizontal velocity D gain (on measured acceleration)")
           .range(0.0, 100.0).def(0.0),
       Real("kp_vel_z", "1/s", "vertical velocity P gain -> target acceleration")
           .range(0.0, 1e4).def(2.0),
-      Real("ki_vel_z", "1/s^2", "vertical velocity I gain").range(0.0, 1e4).def(0.2),
+      Real("ki_vel_z", "1/s^2", "vertical velocity I gain").range(0.0, 1e6).def(0.2),
       Real("kd_vel_z", "", "vertical velocity D gain (on measured acceleration)")
           .range(0.0, 100.0).def(0.0),
       Vec3("kp_att", "1/s", "attitude P gains roll, pitch, yaw (quaternion error -> rate setpoint)")

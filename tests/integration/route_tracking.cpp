@@ -1,0 +1,152 @@
+// Both paper vehicles fly the four-phase route with both controllers on the control model
+// (issue 3 "Done when"): final position within the switching threshold of the last waypoint,
+// small cross-track deviation and altitude overshoot, and jerk_limited lowers the Dodecarotor's
+// peak jerk and acceleration against pid_lookahead. Runs in memory (no files).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "evtol/config/scenario.hpp"
+#include "evtol/plugin/registry.hpp"
+#include "evtol/sim/controller.hpp"
+#include "evtol/sim/simulation.hpp"
+
+namespace fs = std::filesystem;
+using namespace evtol;
+
+namespace {
+
+class InstanceController final : public sim::Controller {
+ public:
+  explicit InstanceController(plugin::ControllerInstance inst) : inst_(std::move(inst)) {
+    empty_.struct_size = sizeof(evtol_route_view);
+  }
+  [[nodiscard]] std::string name() const override { return inst_.info().name; }
+  void reset(const evtol_state& s0, const evtol_route_view* r) override {
+    inst_.reset(s0, r ? *r : empty_);
+  }
+  void update(const evtol_state& s, const evtol_route_view* r, double dt,
+              evtol_command& out) override {
+    inst_.update(s, r ? *r : empty_, dt, out);
+  }
+
+ private:
+  plugin::ControllerInstance inst_;
+  evtol_route_view empty_{};
+};
+
+struct Flight {
+  record::RunSummary summary;
+  double peak_acc_m_s2 = 0;      ///< max |a_world| (kinematic)
+  double peak_acc_z_m_s2 = 0;    ///< max |a_z|
+  double peak_jerk_m_s3 = 0;     ///< max |Δa/Δt| on a 2 ms grid (the 500 Hz record rate)
+  double peak_jerk_z_m_s3 = 0;
+  double rms_acc_z_m_s2 = 0;     ///< RMS of a_z over the flight
+  double max_alt_m = 0;
+  double max_route_deviation_m = 0;  ///< max distance from the route polyline (any segment)
+};
+
+double distance_to_route(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& w) {
+  double best = 1e300;
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    const Eigen::Vector3d d = w[i] - w[i - 1];
+    const double s = std::clamp((p - w[i - 1]).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (p - (w[i - 1] + s * d)).norm());
+  }
+  return best;
+}
+
+Flight fly(const std::string& scenario_file) {
+  const fs::path file = fs::path(EVTOL_SOURCE_DIR) / "scenarios" / scenario_file;
+  config::ScenarioConfig sc = config::load_scenario(file);
+  sc.output.timeseries = sc.output.report = sc.output.plots = false;
+  sc.metrics.clear();
+  plugin::Registry reg;
+  plugin::SearchPathOptions spo;
+  spo.cli = {EVTOL_PLUGIN_DIR};
+  spo.use_env = false;
+  reg.scan(plugin::search_path(spo));
+  auto ctl = std::make_unique<InstanceController>(reg.create_controller(sc.controller, sc.vehicle));
+  Flight f;
+  std::vector<Eigen::Vector3d> wps;
+  for (const auto& w : sc.route->waypoints) wps.push_back(w.position_world_m);
+  Eigen::Vector3d a_prev = Eigen::Vector3d::Zero();
+  double t_prev = -1.0, sum_az2 = 0.0;
+  long n = 0;
+  sim::SimulationOptions so;
+  so.on_step = [&](const sim::StepView& v) {
+    const Eigen::Vector3d& a = v.acc_world_m_s2;
+    f.max_alt_m = std::max(f.max_alt_m, v.state.pos_world_m.z());
+    f.max_route_deviation_m =
+        std::max(f.max_route_deviation_m, distance_to_route(v.state.pos_world_m, wps));
+    f.peak_acc_m_s2 = std::max(f.peak_acc_m_s2, a.norm());
+    f.peak_acc_z_m_s2 = std::max(f.peak_acc_z_m_s2, std::abs(a.z()));
+    sum_az2 += a.z() * a.z();
+    ++n;
+    if (t_prev < 0.0 || v.time_s - t_prev >= 0.002 - 1e-9) {
+      if (t_prev >= 0.0) {
+        const Eigen::Vector3d j = (a - a_prev) / (v.time_s - t_prev);
+        f.peak_jerk_m_s3 = std::max(f.peak_jerk_m_s3, j.norm());
+        f.peak_jerk_z_m_s3 = std::max(f.peak_jerk_z_m_s3, std::abs(j.z()));
+      }
+      a_prev = a;
+      t_prev = v.time_s;
+    }
+  };
+  sim::Simulation simulation(sc, std::move(ctl), std::move(so));
+  f.summary = simulation.run();
+  f.rms_acc_z_m_s2 = n ? std::sqrt(sum_az2 / static_cast<double>(n)) : 0.0;
+  std::printf("%-28s completed %d  t %.2f s  final err %.3f m  cross-track %.3f m  route dev %.3f m  alt overshoot "
+              "%.3f m  peak |a| %.3f (z %.3f) m/s^2  peak |j| %.2f (z %.2f) m/s^3  rms a_z %.3f "
+              "m/s^2  saturation steps %lld\n",
+              scenario_file.c_str(), f.summary.completed ? 1 : 0, f.summary.duration_s,
+              f.summary.final_position_error_m, f.summary.max_cross_track_m, f.max_route_deviation_m,
+              f.summary.max_altitude_overshoot_m, f.peak_acc_m_s2, f.peak_acc_z_m_s2,
+              f.peak_jerk_m_s3, f.peak_jerk_z_m_s3, f.rms_acc_z_m_s2,
+              f.summary.saturation_steps);
+  for (const auto& p : f.summary.phases)
+    std::printf("    phase %-22s %7.2f .. %7.2f s\n", p.name.c_str(), p.t_start_s, p.t_end_s);
+  return f;
+}
+
+// Bounds (stated in docs/controllers.md): the route's switch threshold for the final position;
+// the engine's cross-track (distance from the ACTIVE segment's line) is bounded by the switch
+// radius, since the vehicle is up to 0.3 m from the next segment when it switches at a corner;
+// the distance from the route itself (any segment) stays below `max_deviation_m` (0.10 m for
+// jerk_limited, whose reference turns corners at rest; the switch radius for pid_lookahead,
+// which cuts corners inside it); altitude overshoot below 0.05 m (the paper: "negligible"
+// deviation and "no overshoot").
+// KNOWN SHORTFALL (docs/controllers.md): with its tuned gains pid_lookahead cuts the corners by
+// up to 0.39 m and the Dodecarotor overshoots 0.39 m at the top of the climb, so its bounds are
+// 0.5 m, not the 0.10 / 0.05 m that jerk_limited meets.
+void expect_route_flown(const Flight& f, double max_deviation_m, double max_overshoot_m) {
+  EXPECT_TRUE(f.summary.completed);
+  EXPECT_LT(f.summary.final_position_error_m, 0.3);
+  EXPECT_LE(f.summary.max_cross_track_m, std::max(0.3 + 0.02, max_deviation_m));
+  EXPECT_LT(f.max_route_deviation_m, max_deviation_m);
+  EXPECT_LT(f.summary.max_altitude_overshoot_m, max_overshoot_m);
+  EXPECT_LT(f.summary.duration_s, 80.0);
+}
+
+}  // namespace
+
+TEST(RouteTracking, OctorotorPidLookahead) { expect_route_flown(fly("octorotor_route.yaml"), 0.5, 0.5); }
+TEST(RouteTracking, OctorotorJerkLimited) { expect_route_flown(fly("octorotor_route_jerk.yaml"), 0.10, 0.05); }
+TEST(RouteTracking, DodecarotorPidLookahead) {
+  expect_route_flown(fly("dodecarotor_route.yaml"), 0.5, 0.5);
+}
+TEST(RouteTracking, DodecarotorJerkLimitedIsSmootherThanPid) {
+  const Flight pid = fly("dodecarotor_route.yaml");
+  const Flight jerk = fly("dodecarotor_route_jerk.yaml");
+  expect_route_flown(jerk, 0.10, 0.05);
+  EXPECT_LT(jerk.peak_jerk_z_m_s3, pid.peak_jerk_z_m_s3);
+  EXPECT_LT(jerk.peak_jerk_m_s3, pid.peak_jerk_m_s3);
+  EXPECT_LT(jerk.peak_acc_z_m_s2, pid.peak_acc_z_m_s2);
+  EXPECT_LT(jerk.rms_acc_z_m_s2, pid.rms_acc_z_m_s2);
+}
