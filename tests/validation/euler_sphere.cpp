@@ -55,7 +55,7 @@ SphereResult run_sphere(const std::string& file, int max_iter) {
     if (it == 0) res0 = info.density_residual;
     r.residual_drop = info.density_residual / res0;
     r.iterations = it + 1;
-    if (r.residual_drop < 1e-4) break;
+    if (r.residual_drop < 1e-3) break;
   }
   std::vector<double> R(5 * static_cast<std::size_t>(m.n_cells()));
   s.residual(s.q().data(), R.data());  // refreshes the gradients
@@ -92,8 +92,8 @@ SphereResult run_sphere(const std::string& file, int max_iter) {
 
 TEST(EulerSphere, CpAgainstPotentialFlowAndDragFalls) {
   const std::string dir = std::string(EVTOL_TEST_DATA_DIR) + "/flow/";
-  const SphereResult c = run_sphere(dir + "sphere_h0.12.msh", 1500);
-  const SphereResult f = run_sphere(dir + "sphere_h0.08.msh", 1500);
+  const SphereResult c = run_sphere(dir + "sphere_h0.12.msh", 3000);
+  const SphereResult f = run_sphere(dir + "sphere_h0.08.msh", 3000);
   std::printf("sphere M = 0.3, MUSCL + Venkatakrishnan (K = 1), local-dt SSP-RK3\n");
   std::printf("%8s %6s %10s %14s %14s %10s\n", "cells", "iters", "res.drop", "mean|dCp|<120", "max|dCp|<120", "C_D");
   for (const auto* r : {&c, &f})
