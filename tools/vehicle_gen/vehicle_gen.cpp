@@ -671,8 +671,8 @@ Summary generate(const std::filesystem::path& spec_file, const std::filesystem::
   // -- write meshes -------------------------------------------------------------------------
   std::filesystem::create_directories(out_dir / "meshes");
   geometry::write_surface(body, (out_dir / "meshes" / "body.obj").string());
-  geometry::write_surface(blades_ccw, (out_dir / "meshes" / "blades_ccw.stl").string());
-  geometry::write_surface(blades_cw, (out_dir / "meshes" / "blades_cw.stl").string());
+  geometry::write_surface(blades_ccw, (out_dir / "meshes" / "blades_ccw.obj").string());
+  geometry::write_surface(blades_cw, (out_dir / "meshes" / "blades_cw.obj").string());
 
   // -- write vehicle.yaml -------------------------------------------------------------------
   auto note = [&](const std::string& key, const std::string& indent = "") {
@@ -708,9 +708,11 @@ Summary generate(const std::filesystem::path& spec_file, const std::filesystem::
   y += note("blade_count", "  ") + fmt::format("  blade_count: {}\n", rd.blade_count);
   y += fmt::format(
       "  # assumed: A from the hover balance m g = sum_i A w_h^2 (axis_i . z) with every rotor carrying an\n"
-      "  # equal share (coaxial lower rotors included: the pair is trimmed to equal thrust and the\n"
-      "  # interference is charged to the torque, below): A = {} * {} / ({:.6g}^2 * {:.6g}).\n"
+      "  # equal share{}: A = {} * {} / ({:.6g}^2 * {:.6g}).\n"
       "  thrust_coeff_N_s2: {:.6g}\n",
+      n_coax > 0 ? " (coaxial lower rotors included: the pair is trimmed to equal thrust and the\n"
+                   "  # interference is charged to the torque, below)"
+                 : "",
       num(s.mass_kg), num(s.env.gravity_m_s2), omega_h, sum_axis_z, fig.A);
   y += fmt::format(
       "  # assumed: B from momentum theory, P = k T^1.5 / (FM sqrt(2 rho A_disk)), Q = P/w, B = Q/w^2, with\n"
@@ -719,7 +721,8 @@ Summary generate(const std::filesystem::path& spec_file, const std::filesystem::
       "  # {}; isolated rotors k = 1 -> B = {:.6g}). Hover shaft power {:.3g} kW per rotor.\n"
       "  torque_coeff_N_m_s2: {:.6g}\n",
       num(rd.figure_of_merit), fig.bemt.fm, num(s.env.density_kg_m3), fig.disk_area,
-      all_coax ? num(rd.coaxial_interference) : "1", all_coax ? "both rotors of every coaxial pair" : "coaxial rotors only",
+      all_coax ? num(rd.coaxial_interference) : "1",
+      all_coax ? "both rotors of every coaxial pair" : (n_coax > 0 ? "coaxial rotors only" : "no coaxial rotors here"),
       fig.B_isolated, (all_coax ? fig.power_coaxial_W : fig.power_isolated_W) / 1000.0, B_default);
   y += fmt::format(
       "  # assumed: polar inertia = {} blades of {:.3g} kg ({} solid-equivalent density {} kg/m^3 over the\n"
@@ -741,7 +744,7 @@ Summary generate(const std::filesystem::path& spec_file, const std::filesystem::
       "  # {:.4g} m sized for C_T/sigma = {} (sigma = {:.4g}), {} twist {} deg, pitch {:.2f} deg at 0.75 R\n"
       "  # (set by BEMT for the hover thrust). Rotor frame: hub at origin, axis +z; the leading edge faces\n"
       "  # the direction of rotation (cw rotors use the mirrored set).\n"
-      "  blade_meshes: [{{file: meshes/blades_ccw.stl, format: stl, scale: 1.0, closed: true}}]\n",
+      "  blade_meshes: [{{file: meshes/blades_ccw.obj, format: obj, scale: 1.0, closed: true}}]\n",
       rd.blade.section, num(bl.root_cutout), bl.chord_root_m, bl.chord_tip_m, num(rd.blade.ct_over_sigma),
       fig.sigma, rd.blade.twist, rd.blade.twist == "linear" ? num(rd.blade.twist_deg) : "(theta ~ 1/r)",
       bl.pitch_rad(0.75) * deg);
@@ -754,7 +757,7 @@ Summary generate(const std::filesystem::path& spec_file, const std::filesystem::
     const double B = r.coaxial ? fig.B_coaxial : fig.B_isolated;
     if (std::abs(B - B_default) > 1e-12 * B_default) y += fmt::format(", torque_coeff_N_m_s2: {:.6g}", B);
     if (r.spin < 0)
-      y += ",\n     blade_meshes: [{file: meshes/blades_cw.stl, format: stl, scale: 1.0, closed: true}]";
+      y += ",\n     blade_meshes: [{file: meshes/blades_cw.obj, format: obj, scale: 1.0, closed: true}]";
     y += "}\n";
   }
   if (!s.controller_defaults_yaml.empty())
