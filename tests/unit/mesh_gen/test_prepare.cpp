@@ -31,13 +31,13 @@ std::string refusal(const std::string& name, const TestVehicleSpec& spec, Prepar
 TEST(MeshPrepare, AcceptsTheTestVehicleAndSizesTheCylinder) {
   PreparedVehicle pv;
   ASSERT_EQ(refusal("ok", TestVehicleSpec{}, &pv), "");
-  ASSERT_EQ(pv.rotors.size(), 1u);
+  ASSERT_EQ(pv.rotors.size(), 4u);  // rotor_1 + 3 pad rotors (the loader wants >= 4)
   const auto& r = pv.rotors[0];
   // radius = D/2 + 0.05 D, half-height = blade half-thickness + 0.04 D (docs/grids.md).
   EXPECT_NEAR(r.radius_m, 0.4 + 0.04, 1e-12);
   EXPECT_NEAR(r.half_height_m, 0.01 + 0.032, 1e-9);
-  EXPECT_NEAR(pv.body_volume_m3, 0.8 * 0.5 * 0.3, 1e-9);
-  EXPECT_NEAR(pv.blade_volume_m3, 2 * 0.32 * 0.08 * 0.02, 1e-9);
+  EXPECT_NEAR(pv.body_volume_m3, 0.8 * 0.5 * 0.3, 1e-6);  // STL stores float32
+  EXPECT_NEAR(pv.blade_volume_m3, 4 * 2 * 0.32 * 0.08 * 0.02, 1e-6);
   EXPECT_GT((pv.box_hi_m - pv.box_lo_m).minCoeff(), 2.0);
 }
 
@@ -46,7 +46,8 @@ TEST(MeshPrepare, RefusesANonWatertightBody) {
   s.open_body = true;
   const std::string msg = refusal("open", s);
   EXPECT_THAT(msg, HasSubstr("body.stl"));
-  EXPECT_THAT(msg, HasSubstr("body_meshes[0]"));
+  EXPECT_THAT(msg, HasSubstr("not watertight"));
+  EXPECT_THAT(msg, HasSubstr("vehicle.yaml:"));
 }
 
 TEST(MeshPrepare, RefusesASelfIntersectingBody) {
@@ -147,9 +148,11 @@ TEST(MeshPrepare, SelfIntersectionFinderSeesCrossingButNotTouchingTriangles) {
   auto a = box_surface("a", {0, 0, 0}, {1, 1, 1});
   Eigen::Vector3d where;
   EXPECT_FALSE(find_self_intersection(a, &where, nullptr, nullptr));
-  geometry::append(a, box_surface("b", {0.5, 0.5, 0.5}, {1.5, 1.5, 1.5}));
+  geometry::append(a, box_surface("b", {0.3, 0.6, 0.45}, {1.3, 1.6, 1.45}));
   EXPECT_TRUE(find_self_intersection(a, &where, nullptr, nullptr));
-  EXPECT_LE((where - Eigen::Vector3d(1, 1, 1)).lpNorm<Eigen::Infinity>(), 0.5 + 1e-9);
+  // The crossing lies on the boundary of the overlap [0.3, 1] x [0.6, 1] x [0.45, 1].
+  EXPECT_TRUE((where.array() >= Eigen::Array3d(0.3, 0.6, 0.45) - 1e-9).all()) << where.transpose();
+  EXPECT_TRUE((where.array() <= 1.0 + 1e-9).all()) << where.transpose();
 }
 
 TEST(MeshPrepare, RotorFrameMapsZOntoTheAxis) {
