@@ -13,6 +13,10 @@
 #include "evtol/config/vehicle.hpp"
 #include "evtol/config/yaml_reader.hpp"
 #include "evtol/core/error.hpp"
+#if __has_include("evtol/plugin/registry.hpp")
+#include "evtol/plugin/registry.hpp"
+#define EVTOL_VALIDATE_PLUGIN_PARAMS 1
+#endif
 
 namespace evtol::app {
 namespace {
@@ -21,7 +25,38 @@ struct ValidateOptions {
   std::vector<std::string> files;
   std::vector<std::string> overrides;
   std::string kind = "auto";
+  std::vector<std::string> plugin_paths;
+  bool check_plugins = false;
 };
+
+#ifdef EVTOL_VALIDATE_PLUGIN_PARAMS
+/// The scenario's controller and metrics exist in the plugin search path and their params match
+/// the schemas the plugins declare (vehicle controller_defaults merged under the controller's).
+void validate_plugins(const config::ScenarioConfig& s, const ValidateOptions& opt,
+                      DiagnosticList& diags) {
+  plugin::SearchPathOptions where;
+  for (const auto& p : opt.plugin_paths) where.cli.emplace_back(p);
+  where.scenario = s.plugin_paths;
+  plugin::Registry reg;
+  reg.scan(plugin::search_path(where));
+  auto check = [&](evtol_plugin_kind kind, const config::PluginRequest& req,
+                   const plugin::ParamDefaults& defaults) {
+    try {
+      const plugin::PluginInfo& info = reg.require(kind, req);
+      (void)reg.resolve_params(info, req, defaults);
+    } catch (const ConfigError& e) {
+      for (const auto& d : e.diagnostics()) diags.add(d);
+    }
+  };
+  plugin::ParamDefaults controller_defaults;
+  if (const auto it = s.vehicle.controller_defaults_yaml.find(s.controller.type);
+      it != s.vehicle.controller_defaults_yaml.end()) {
+    controller_defaults = plugin::ParamDefaults{it->second, s.vehicle.file};
+  }
+  check(EVTOL_KIND_CONTROLLER, s.controller, controller_defaults);
+  for (const auto& m : s.metrics) check(EVTOL_KIND_METRIC, m, {});
+}
+#endif
 
 /// Validates one file into `diags`; returns the kind it was checked as ("" if unknown).
 std::string validate_one(const std::string& file, const ValidateOptions& opt,
@@ -63,7 +98,18 @@ std::string validate_one(const std::string& file, const ValidateOptions& opt,
   } else if (kind == "route") {
     (void)config::load_route(file, diags);
   } else if (kind == "scenario") {
-    (void)config::load_scenario(file, opt.overrides, diags);
+    const std::size_t before = diags.size();
+    const config::ScenarioConfig s = config::load_scenario(file, opt.overrides, diags);
+#ifdef EVTOL_VALIDATE_PLUGIN_PARAMS
+    // Plugins only once the scenario itself is sound (its requests are then complete).
+    if (opt.check_plugins && diags.size() == before) validate_plugins(s, opt, diags);
+#else
+    if (opt.check_plugins)
+      diags.add(SourceLocation{file, 0, 0}, "",
+                "--check-plugins: this build has no plugin registry to check plugins with");
+    (void)s;
+    (void)before;
+#endif
   }
   // flow_case: its schema belongs to `evtolsim flow`, which validates it when it reads it.
   return kind;
@@ -78,6 +124,12 @@ void setup_validate(CLI::App& root, CommandContext& ctx) {
   cmd->add_option("files", opt->files, "YAML files to check")->required();
   cmd->add_option("--set", opt->overrides,
                   "Override a scenario value before checking, key.path=value (repeatable)");
+  cmd->add_flag("--check-plugins", opt->check_plugins,
+                "Also look up a scenario's controller and metric plugins and check their params "
+                "against the schemas the plugins declare");
+  cmd->add_option("--plugin-path", opt->plugin_paths,
+                  "Extra plugin folder searched first when checking a scenario's plugins "
+                  "(repeatable)");
   cmd->add_option("--kind", opt->kind, "Treat every file as this kind instead of detecting it")
       ->check(CLI::IsMember({"auto", "vehicle", "route", "scenario"}))
       ->capture_default_str();

@@ -124,6 +124,18 @@ TEST(ValidateCli, OverridesAndKinds) {
   EXPECT_THAT(forced.output, HasSubstr("missing required key 'mass_kg'"));
 }
 
+#if __has_include("evtol/plugin/registry.hpp")
+TEST(ValidateCli, CheckPluginsLooksUpTheScenariosPlugins) {
+  const Result r = run_validate({kData / "valid/scenario.yaml"},
+                                " --check-plugins --set controller.type=no_such_controller_xyz");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--set controller.type=no_such_controller_xyz: error: "
+                                  "controller.type: unknown controller 'no_such_controller_xyz'"));
+  // Without the flag only the input files themselves are checked.
+  EXPECT_EQ(run_validate({kData / "valid/scenario.yaml"}).status, 0);
+}
+#endif
+
 TEST(ValidateCli, FlowCasesUnknownKindsAndMissingFiles) {
   const fs::path dir = fs::temp_directory_path() / "evtol_validate_cli";
   fs::create_directories(dir);
