@@ -211,7 +211,7 @@ SurfaceMesh make_superellipsoid(const std::string& name, const Eigen::Vector3d& 
 
 SurfaceMesh make_capsule(const std::string& name, const Eigen::Vector3d& p0_m,
                          const Eigen::Vector3d& p1_m, double radius_m, int n_around,
-                         int n_cap_rings) {
+                         int n_cap_rings, int n_length) {
   const Eigen::Vector3d d = (p1_m - p0_m).normalized();
   const Eigen::Vector3d helper =
       std::abs(d.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
@@ -228,6 +228,8 @@ SurfaceMesh make_capsule(const std::string& name, const Eigen::Vector3d& p0_m,
     return ring;
   };
   for (int i = 1; i <= n_cap_rings; ++i) rings.push_back(ring_at(p0_m, -M_PI / 2 + M_PI / 2 * i / n_cap_rings));
+  for (int i = 1; i < n_length; ++i)
+    rings.push_back(ring_at(p0_m + (p1_m - p0_m) * (static_cast<double>(i) / n_length), 0.0));
   for (int i = 0; i < n_cap_rings; ++i) rings.push_back(ring_at(p1_m, M_PI / 2 * i / n_cap_rings));
   return loft_with_poles(name, p0_m - radius_m * d, rings, p1_m + radius_m * d);
 }

@@ -57,9 +57,10 @@ SurfaceMesh make_superellipsoid(const std::string& name, const Eigen::Vector3d& 
 double superellipsoid_value(const Eigen::Vector3d& p, const Eigen::Vector3d& center_m,
                             const Eigen::Vector3d& semi_axes_m, double exponent);
 
-/// Capsule (cylinder with hemispherical ends) from p0 to p1 (the centres of the end spheres).
+/// Capsule (cylinder with hemispherical ends) from p0 to p1 (the centres of the end spheres);
+/// the cylinder is split into n_length segments.
 SurfaceMesh make_capsule(const std::string& name, const Eigen::Vector3d& p0_m,
                          const Eigen::Vector3d& p1_m, double radius_m, int n_around,
-                         int n_cap_rings);
+                         int n_cap_rings, int n_length = 1);
 
 }  // namespace evtol::geometry
