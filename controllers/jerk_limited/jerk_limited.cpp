@@ -42,24 +42,29 @@ class JerkLimited final : public CascadeController<SCurveReference> {
     using evtol::sdk::Real;
     auto s = evtol::controllers::cascade_schema();
     s.push_back(Real("ref_a_max_xy_m_s2", "m/s^2", "reference: largest horizontal acceleration")
-                    .range(0.01, 20.0).def(1.0));
+                    .range(0.01, 20.0)
+                    .def(1.0));
     s.push_back(Real("ref_a_max_z_m_s2", "m/s^2", "reference: largest vertical acceleration")
-                    .range(0.01, 9.0).def(0.5));
+                    .range(0.01, 9.0)
+                    .def(0.5));
     s.push_back(Real("ref_j_max_xy_m_s3", "m/s^3", "reference: largest horizontal jerk")
-                    .range(0.01, 100.0).def(0.8));
+                    .range(0.01, 100.0)
+                    .def(0.8));
     s.push_back(Real("ref_j_max_z_m_s3", "m/s^3", "reference: largest vertical jerk")
-                    .range(0.01, 100.0).def(0.5));
-    s.push_back(Real("cmd_jerk_max_m_s3", "m/s^3",
-                     "rate limit on the loops' acceleration command (0: off)")
-                    .range(0.0, 1000.0).def(2.0));
+                    .range(0.01, 100.0)
+                    .def(0.5));
+    s.push_back(
+        Real("cmd_jerk_max_m_s3", "m/s^3", "rate limit on the loops' acceleration command (0: off)")
+            .range(0.0, 1000.0)
+            .def(2.0));
     return s;
   }
 
   explicit JerkLimited(const evtol::sdk::Context& ctx)
-      : CascadeController(ctx,
-                          SCurveReference(shape_limits(ctx.params()),
-                                          ctx.params().boolean("use_speed_hints")),
-                          limits(ctx.params())) {}
+      : CascadeController(
+            ctx,
+            SCurveReference(shape_limits(ctx.params()), ctx.params().boolean("use_speed_hints")),
+            limits(ctx.params())) {}
 };
 
 }  // namespace

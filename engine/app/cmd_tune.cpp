@@ -43,19 +43,23 @@ void run_tune(const TuneCliOptions& o) {
   opt.overshoot_limit = o.overshoot_pct / 100.0;
   const tune::TuneResult res = tune::tune(scenario, reg, opt);
 
-  std::printf("Ziegler-Nichols tuning of '%s' for vehicle '%s' (control model; criterion: step "
-              "overshoot < %.3g %%)\n\n",
-              res.controller.c_str(), scenario.vehicle.name.c_str(), o.overshoot_pct);
-  std::printf("| loop       | gain key      |      K_u |   T_u [s] |       kp |       ki |       kd "
-              "| overshoot | rise [s] | refine | runs |\n");
-  std::printf("|------------|---------------|----------|-----------|----------|----------|--------"
-              "--|-----------|----------|--------|------|\n");
+  std::printf(
+      "Ziegler-Nichols tuning of '%s' for vehicle '%s' (control model; criterion: step "
+      "overshoot < %.3g %%)\n\n",
+      res.controller.c_str(), scenario.vehicle.name.c_str(), o.overshoot_pct);
+  std::printf(
+      "| loop       | gain key      |      K_u |   T_u [s] |       kp |       ki |       kd "
+      "| overshoot | rise [s] | refine | runs |\n");
+  std::printf(
+      "|------------|---------------|----------|-----------|----------|----------|--------"
+      "--|-----------|----------|--------|------|\n");
   for (const auto& l : res.loops) {
-    std::printf("| %-10s | %-13s | %8.4g | %9.4g | %8.4g | %8.4g | %8.4g | %8.2f%% | %8.3g | %6d "
-                "| %4d |%s\n",
-                l.loop.c_str(), l.gain_key.c_str(), l.k_u, l.t_u_s, l.kp, l.ki, l.kd,
-                100.0 * l.overshoot, l.rise_time_s, l.refinements, l.simulations,
-                l.has_ultimate ? "" : "  (no ultimate gain found: gains kept)");
+    std::printf(
+        "| %-10s | %-13s | %8.4g | %9.4g | %8.4g | %8.4g | %8.4g | %8.2f%% | %8.3g | %6d "
+        "| %4d |%s\n",
+        l.loop.c_str(), l.gain_key.c_str(), l.k_u, l.t_u_s, l.kp, l.ki, l.kd, 100.0 * l.overshoot,
+        l.rise_time_s, l.refinements, l.simulations,
+        l.has_ultimate ? "" : "  (no ultimate gain found: gains kept)");
   }
   std::printf("\n%s: %s\n", res.controller.c_str(), res.gains_flow_yaml().c_str());
   if (!o.write.empty()) {

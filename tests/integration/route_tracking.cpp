@@ -43,11 +43,11 @@ class InstanceController final : public sim::Controller {
 
 struct Flight {
   record::RunSummary summary;
-  double peak_acc_m_s2 = 0;      ///< max |a_world| (kinematic)
-  double peak_acc_z_m_s2 = 0;    ///< max |a_z|
-  double peak_jerk_m_s3 = 0;     ///< max |Δa/Δt| on a 2 ms grid (the 500 Hz record rate)
+  double peak_acc_m_s2 = 0;    ///< max |a_world| (kinematic)
+  double peak_acc_z_m_s2 = 0;  ///< max |a_z|
+  double peak_jerk_m_s3 = 0;   ///< max |Δa/Δt| on a 2 ms grid (the 500 Hz record rate)
   double peak_jerk_z_m_s3 = 0;
-  double rms_acc_z_m_s2 = 0;     ///< RMS of a_z over the flight
+  double rms_acc_z_m_s2 = 0;  ///< RMS of a_z over the flight
   double max_alt_m = 0;
   double max_route_deviation_m = 0;  ///< max distance from the route polyline (any segment)
 };
@@ -102,14 +102,15 @@ Flight fly(const std::string& scenario_file) {
   sim::Simulation simulation(sc, std::move(ctl), std::move(so));
   f.summary = simulation.run();
   f.rms_acc_z_m_s2 = n ? std::sqrt(sum_az2 / static_cast<double>(n)) : 0.0;
-  std::printf("%-28s completed %d  t %.2f s  final err %.3f m  cross-track %.3f m  route dev %.3f m  alt overshoot "
-              "%.3f m  peak |a| %.3f (z %.3f) m/s^2  peak |j| %.2f (z %.2f) m/s^3  rms a_z %.3f "
-              "m/s^2  saturation steps %lld\n",
-              scenario_file.c_str(), f.summary.completed ? 1 : 0, f.summary.duration_s,
-              f.summary.final_position_error_m, f.summary.max_cross_track_m, f.max_route_deviation_m,
-              f.summary.max_altitude_overshoot_m, f.peak_acc_m_s2, f.peak_acc_z_m_s2,
-              f.peak_jerk_m_s3, f.peak_jerk_z_m_s3, f.rms_acc_z_m_s2,
-              f.summary.saturation_steps);
+  std::printf(
+      "%-28s completed %d  t %.2f s  final err %.3f m  cross-track %.3f m  route dev %.3f m  alt "
+      "overshoot "
+      "%.3f m  peak |a| %.3f (z %.3f) m/s^2  peak |j| %.2f (z %.2f) m/s^3  rms a_z %.3f "
+      "m/s^2  saturation steps %lld\n",
+      scenario_file.c_str(), f.summary.completed ? 1 : 0, f.summary.duration_s,
+      f.summary.final_position_error_m, f.summary.max_cross_track_m, f.max_route_deviation_m,
+      f.summary.max_altitude_overshoot_m, f.peak_acc_m_s2, f.peak_acc_z_m_s2, f.peak_jerk_m_s3,
+      f.peak_jerk_z_m_s3, f.rms_acc_z_m_s2, f.summary.saturation_steps);
   for (const auto& p : f.summary.phases)
     std::printf("    phase %-22s %7.2f .. %7.2f s\n", p.name.c_str(), p.t_start_s, p.t_end_s);
   return f;
@@ -136,8 +137,12 @@ void expect_route_flown(const Flight& f, double max_deviation_m, double max_over
 
 }  // namespace
 
-TEST(RouteTracking, OctorotorPidLookahead) { expect_route_flown(fly("octorotor_route.yaml"), 0.5, 0.5); }
-TEST(RouteTracking, OctorotorJerkLimited) { expect_route_flown(fly("octorotor_route_jerk.yaml"), 0.10, 0.05); }
+TEST(RouteTracking, OctorotorPidLookahead) {
+  expect_route_flown(fly("octorotor_route.yaml"), 0.5, 0.5);
+}
+TEST(RouteTracking, OctorotorJerkLimited) {
+  expect_route_flown(fly("octorotor_route_jerk.yaml"), 0.10, 0.05);
+}
 TEST(RouteTracking, DodecarotorPidLookahead) {
   expect_route_flown(fly("dodecarotor_route.yaml"), 0.5, 0.5);
 }

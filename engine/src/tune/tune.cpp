@@ -29,12 +29,12 @@ struct GainRef {
 
 /// A loop of the cascade and how to excite and measure it.
 struct LoopSpec {
-  std::string name;       ///< also the controller's step_loop value
-  bool pid = true;        ///< PID loop (ZN PID rule) or P loop (ZN P rule)
-  GainRef kp, ki, kd;     ///< ki/kd unused for P loops
-  double step_size;       ///< rad/s, rad, m/s or m
-  double duration_s;      ///< of one experiment after the step
-  double k_start;         ///< first gain of the bracket search
+  std::string name;    ///< also the controller's step_loop value
+  bool pid = true;     ///< PID loop (ZN PID rule) or P loop (ZN P rule)
+  GainRef kp, ki, kd;  ///< ki/kd unused for P loops
+  double step_size;    ///< rad/s, rad, m/s or m
+  double duration_s;   ///< of one experiment after the step
+  double k_start;      ///< first gain of the bracket search
 };
 
 std::vector<LoopSpec> loops_for_axis(const std::string& axis) {
@@ -42,14 +42,14 @@ std::vector<LoopSpec> loops_for_axis(const std::string& axis) {
   auto real = [](const char* k) { return GainRef{k, -1}; };
   if (axis == "roll" || axis == "pitch" || axis == "yaw") {
     const int c = axis == "roll" ? 0 : axis == "pitch" ? 1 : 2;
-    return {LoopSpec{axis + "_rate", true, vec("kp_rate", c), vec("ki_rate", c),
-                     vec("kd_rate", c), 0.002, 3.0, 1.0},
+    return {LoopSpec{axis + "_rate", true, vec("kp_rate", c), vec("ki_rate", c), vec("kd_rate", c),
+                     0.002, 3.0, 1.0},
             LoopSpec{axis, false, vec("kp_att", c), {}, {}, 0.005, 4.0, 0.25}};
   }
   if (axis == "z")
-    return {LoopSpec{"vz", true, real("kp_vel_z"), real("ki_vel_z"), real("kd_vel_z"), 0.01, 6.0,
-                     0.25},
-            LoopSpec{"z", false, real("kp_pos_z"), {}, {}, 0.02, 12.0, 0.1}};
+    return {
+        LoopSpec{"vz", true, real("kp_vel_z"), real("ki_vel_z"), real("kd_vel_z"), 0.01, 6.0, 0.25},
+        LoopSpec{"z", false, real("kp_pos_z"), {}, {}, 0.02, 12.0, 0.1}};
   if (axis == "x")
     return {LoopSpec{"vx", true, real("kp_vel_xy"), real("ki_vel_xy"), real("kd_vel_xy"), 0.01,
                      10.0, 0.1},
@@ -114,8 +114,7 @@ class Tuner {
   Tuner(const config::ScenarioConfig& scenario, const plugin::Registry& registry,
         const TuneOptions& options)
       : base_(scenario), registry_(registry), opt_(options) {
-    const plugin::PluginInfo& info =
-        registry_.require(EVTOL_KIND_CONTROLLER, scenario.controller);
+    const plugin::PluginInfo& info = registry_.require(EVTOL_KIND_CONTROLLER, scenario.controller);
     bool has_step = false;
     for (const auto& p : info.params())
       if (std::string(p.key) == "step_loop") has_step = true;
@@ -206,18 +205,28 @@ class Tuner {
     so.on_step = [&](const sim::StepView& v) {
       double y = 0.0;
       const auto& s = v.state;
-      if (name == "roll_rate") y = s.omega_body_rad_s.x();
-      else if (name == "pitch_rate") y = s.omega_body_rad_s.y();
-      else if (name == "yaw_rate") y = s.omega_body_rad_s.z();
-      else if (name == "vz") y = s.vel_world_m_s.z();
-      else if (name == "vx") y = s.vel_world_m_s.x();
-      else if (name == "z") y = s.pos_world_m.z() - p0.z();
-      else if (name == "x") y = s.pos_world_m.x() - p0.x();
+      if (name == "roll_rate")
+        y = s.omega_body_rad_s.x();
+      else if (name == "pitch_rate")
+        y = s.omega_body_rad_s.y();
+      else if (name == "yaw_rate")
+        y = s.omega_body_rad_s.z();
+      else if (name == "vz")
+        y = s.vel_world_m_s.z();
+      else if (name == "vx")
+        y = s.vel_world_m_s.x();
+      else if (name == "z")
+        y = s.pos_world_m.z() - p0.z();
+      else if (name == "x")
+        y = s.pos_world_m.x() - p0.x();
       else {
         const Eigen::Matrix3d r = s.quat_world_from_body.toRotationMatrix();
-        if (name == "roll") y = std::atan2(r(2, 1), r(2, 2));
-        else if (name == "pitch") y = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
-        else y = std::atan2(r(1, 0), r(0, 0));
+        if (name == "roll")
+          y = std::atan2(r(2, 1), r(2, 2));
+        else if (name == "pitch")
+          y = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
+        else
+          y = std::atan2(r(1, 0), r(0, 0));
       }
       t_.push_back(v.time_s);
       y_.push_back(y);
@@ -252,9 +261,9 @@ class Tuner {
     sims_ = 0;
     LoopResult r;
     r.loop = loop.name;
-    r.gain_key = loop.kp.key + (loop.kp.component >= 0
-                                    ? "[" + std::to_string(loop.kp.component) + "]"
-                                    : std::string());
+    r.gain_key =
+        loop.kp.key +
+        (loop.kp.component >= 0 ? "[" + std::to_string(loop.kp.component) + "]" : std::string());
     // Bracket: double the P-only gain until the step response no longer decays.
     double k_lo = 0.0, k_hi = loop.k_start, period = 0.0;
     while (k_hi <= opt_.k_max && !unstable(loop, k_hi, &period)) {
@@ -321,10 +330,11 @@ class Tuner {
     r.overshoot = a.overshoot;
     r.rise_time_s = a.rise_time_s;
     r.simulations = sims_;
-    log->info("{}: K_u = {:.4g}, T_u = {:.4g} s -> kp {:.4g} ki {:.4g} kd {:.4g}, overshoot "
-              "{:.2f} % after {} refinements ({} runs)",
-              loop.name, r.k_u, r.t_u_s, r.kp, r.ki, r.kd, 100.0 * r.overshoot, r.refinements,
-              r.simulations);
+    log->info(
+        "{}: K_u = {:.4g}, T_u = {:.4g} s -> kp {:.4g} ki {:.4g} kd {:.4g}, overshoot "
+        "{:.2f} % after {} refinements ({} runs)",
+        loop.name, r.k_u, r.t_u_s, r.kp, r.ki, r.kd, 100.0 * r.overshoot, r.refinements,
+        r.simulations);
     return r;
   }
 
@@ -385,8 +395,8 @@ StepAnalysis analyze_step(const std::vector<double>& t_s, const std::vector<doub
     const double first = lobe_peak[1], last = lobe_peak.back();
     const double n_periods = 0.5 * static_cast<double>(lobe_peak.size() - 2);
     a.growth = first > 0.0 ? std::pow(last / first, 1.0 / n_periods) : 0.0;
-    a.period_s = 2.0 * (crossings.back() - crossings.front()) /
-                 static_cast<double>(crossings.size() - 1);
+    a.period_s =
+        2.0 * (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
   }
   return a;
 }
@@ -456,9 +466,9 @@ void write_gains(const std::filesystem::path& file, const TuneResult& result) {
     key = "controller";
     YAML::Node ctl = root["controller"];
     if (!ctl.IsMap() || !ctl["type"] || ctl["type"].as<std::string>() != result.controller)
-      throw ConfigError(SourceLocation{file.string()}, "controller.type",
-                        "the scenario's controller is not '" + result.controller +
-                            "', whose gains were tuned");
+      throw ConfigError(
+          SourceLocation{file.string()}, "controller.type",
+          "the scenario's controller is not '" + result.controller + "', whose gains were tuned");
     YAML::Node params = ctl["params"] && ctl["params"].IsMap() ? ctl["params"] : YAML::Node();
     YAML::Node out;
     out["type"] = result.controller;

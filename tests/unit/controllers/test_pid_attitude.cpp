@@ -63,7 +63,7 @@ TEST(Inversion, ForwardAccelerationPitchesNoseDown) {
   const Vector3d nose = ta.q_world_from_body_des * Vector3d::UnitX();
   EXPECT_LT(nose.z(), 0.0);  // the nose points below the horizon
   const Vector3d bz = ta.q_world_from_body_des * Vector3d::UnitZ();
-  EXPECT_GT(bz.x(), 0.0);    // thrust tilts forward
+  EXPECT_GT(bz.x(), 0.0);  // thrust tilts forward
   EXPECT_NEAR(ta.rpy_des_rad.x(), 0.0, 1e-12);
 }
 
@@ -75,8 +75,7 @@ TEST(Inversion, LeftwardAccelerationRollsLeftWingDown) {
 }
 
 TEST(Inversion, YawIsHeldAtTheHeading) {
-  const auto ta = ec::invert_acceleration({0.5, 0.3, 0.2}, 1.0, 1.0, 9.81,
-                                          Quaterniond::Identity());
+  const auto ta = ec::invert_acceleration({0.5, 0.3, 0.2}, 1.0, 1.0, 9.81, Quaterniond::Identity());
   EXPECT_NEAR(ta.rpy_des_rad.z(), 1.0, 1e-12);
 }
 
@@ -131,6 +130,6 @@ TEST(Cascade, StepTowardsATargetAheadCommandsForwardTiltNoseDown) {
   ref.pos_world_m = {3, 0, 0};
   const auto out = core.update(s, ref, 0.001);
   EXPECT_GT(out.acc_cmd_world_m_s2.x(), 0.0);
-  EXPECT_GT(out.rpy_des_rad.y(), 0.0);          // nose down
-  EXPECT_GT(out.moment_body_N_m.y(), 0.0);      // pitching moment about +y starts the rotation
+  EXPECT_GT(out.rpy_des_rad.y(), 0.0);      // nose down
+  EXPECT_GT(out.moment_body_N_m.y(), 0.0);  // pitching moment about +y starts the rotation
 }

@@ -41,7 +41,7 @@ TEST(RouteTracker, SwitchesOnlyInsideTheThreshold) {
   EXPECT_EQ(t.active_waypoint(), 1u);
   EXPECT_FALSE(t.update({0, 0, 4.69}));  // 0.31 m away: no switch
   EXPECT_EQ(t.active_waypoint(), 1u);
-  EXPECT_TRUE(t.update({0, 0, 4.71}));   // 0.29 m: switch to the forward segment
+  EXPECT_TRUE(t.update({0, 0, 4.71}));  // 0.29 m: switch to the forward segment
   EXPECT_EQ(t.active_waypoint(), 2u);
   EXPECT_FALSE(t.complete());
 }

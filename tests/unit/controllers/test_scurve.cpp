@@ -21,8 +21,8 @@ void check_profile(double L, double v, double a, double j) {
     j_max = std::max(j_max, std::abs(s.j_m_s3));
     EXPECT_GE(s.s_m, prev_s - 1e-12) << "monotone progress";
     EXPECT_LE(s.s_m, L + 1e-9) << "never past the target";
-    EXPECT_LT(std::abs(s.v_m_s - prev_v), a * dt * 1.0001 + 1e-12);  // continuous speed
-    EXPECT_LT(std::abs(s.a_m_s2 - prev_a), j * dt * 1.0001 + 1e-12); // continuous acceleration
+    EXPECT_LT(std::abs(s.v_m_s - prev_v), a * dt * 1.0001 + 1e-12);   // continuous speed
+    EXPECT_LT(std::abs(s.a_m_s2 - prev_a), j * dt * 1.0001 + 1e-12);  // continuous acceleration
     prev_s = s.s_m;
     prev_v = s.v_m_s;
     prev_a = s.a_m_s2;

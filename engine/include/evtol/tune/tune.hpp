@@ -20,15 +20,15 @@ namespace evtol::tune {
 
 /// One tuned loop.
 struct LoopResult {
-  std::string loop;          ///< "roll_rate", "roll", ..., "vz", "z", "vx", "x"
-  std::string gain_key;      ///< the controller parameter that holds its P gain
-  bool has_ultimate = false; ///< an ultimate gain was found below the search bound
-  double k_u = 0.0;          ///< ultimate gain
-  double t_u_s = 0.0;        ///< ultimate period
+  std::string loop;                     ///< "roll_rate", "roll", ..., "vz", "z", "vx", "x"
+  std::string gain_key;                 ///< the controller parameter that holds its P gain
+  bool has_ultimate = false;            ///< an ultimate gain was found below the search bound
+  double k_u = 0.0;                     ///< ultimate gain
+  double t_u_s = 0.0;                   ///< ultimate period
   double kp = 0.0, ki = 0.0, kd = 0.0;  ///< final gains (ki, kd zero for P loops)
-  double overshoot = 0.0;    ///< of the final step response, fraction of the step
-  double rise_time_s = 0.0;  ///< 10 % → 90 % of the final step response
-  int refinements = 0;       ///< reduction rounds after the ZN seed
+  double overshoot = 0.0;               ///< of the final step response, fraction of the step
+  double rise_time_s = 0.0;             ///< 10 % → 90 % of the final step response
+  int refinements = 0;                  ///< reduction rounds after the ZN seed
   int simulations = 0;
 };
 
@@ -37,11 +37,11 @@ struct TuneOptions {
   std::vector<std::string> axes = {"roll", "pitch", "yaw", "z", "x"};
   double overshoot_limit = 0.01;  ///< the "no overshoot" criterion (fraction of the step)
   int max_refinements = 16;
-  double k_max = 1e4;             ///< search bound on K_u
+  double k_max = 1e4;  ///< search bound on K_u
 };
 
 struct TuneResult {
-  std::string controller;          ///< plugin name
+  std::string controller;  ///< plugin name
   std::vector<LoopResult> loops;
   /// Final parameter values that tune set (gain keys only), as YAML flow values by key.
   std::map<std::string, std::string> gains_yaml;

@@ -23,11 +23,11 @@
 namespace evtol::controllers {
 
 struct CascadeGains {
-  Eigen::Vector3d kp_pos_1_s{1.0, 1.0, 1.0};   ///< x, y, z (x and y share the xy value)
+  Eigen::Vector3d kp_pos_1_s{1.0, 1.0, 1.0};  ///< x, y, z (x and y share the xy value)
   Eigen::Vector3d kp_vel_1_s{2.0, 2.0, 3.0};
   Eigen::Vector3d ki_vel_1_s2{0.2, 0.2, 0.5};
-  Eigen::Vector3d kd_vel{0.0, 0.0, 0.0};       ///< dimensionless: (m/s²) per (m/s²)
-  Eigen::Vector3d kp_att_1_s{6.0, 6.0, 3.0};   ///< roll, pitch, yaw
+  Eigen::Vector3d kd_vel{0.0, 0.0, 0.0};      ///< dimensionless: (m/s²) per (m/s²)
+  Eigen::Vector3d kp_att_1_s{6.0, 6.0, 3.0};  ///< roll, pitch, yaw
   Eigen::Vector3d kp_rate_1_s{20.0, 20.0, 10.0};
   Eigen::Vector3d ki_rate_1_s2{2.0, 2.0, 1.0};
   Eigen::Vector3d kd_rate{0.0, 0.0, 0.0};
@@ -41,8 +41,8 @@ struct CascadeLimits {
   Eigen::Vector3d alpha_max_rad_s2{10.0, 10.0, 5.0};
   double vel_integral_limit_m_s2 = 1.0;
   double rate_integral_limit_rad_s2 = 1.0;
-  double derivative_filter_s = 0.01;   ///< low-pass on measured derivatives
-  double cmd_jerk_max_m_s3 = 0.0;      ///< > 0: rate limit on the acceleration command
+  double derivative_filter_s = 0.01;  ///< low-pass on measured derivatives
+  double cmd_jerk_max_m_s3 = 0.0;     ///< > 0: rate limit on the acceleration command
 };
 
 /// What the reference generator gives the loops each step.
@@ -73,7 +73,19 @@ struct CascadeOutput {
 };
 
 /// The loop a tuning experiment opens: its setpoint is stepped directly, all other loops close.
-enum class StepLoop { kNone, kRollRate, kPitchRate, kYawRate, kRoll, kPitch, kYaw, kVz, kZ, kVx, kX };
+enum class StepLoop {
+  kNone,
+  kRollRate,
+  kPitchRate,
+  kYawRate,
+  kRoll,
+  kPitch,
+  kYaw,
+  kVz,
+  kZ,
+  kVx,
+  kX
+};
 
 inline StepLoop step_loop_from_string(const std::string& s) {
   if (s == "roll_rate") return StepLoop::kRollRate;
@@ -102,7 +114,10 @@ class CascadeCore {
   CascadeCore() = default;
   CascadeCore(const CascadeGains& g, const CascadeLimits& l, double mass_kg,
               const Eigen::Matrix3d& inertia_body_kg_m2, double gravity_m_s2)
-      : gains_(g), limits_(l), mass_kg_(mass_kg), inertia_(inertia_body_kg_m2),
+      : gains_(g),
+        limits_(l),
+        mass_kg_(mass_kg),
+        inertia_(inertia_body_kg_m2),
         gravity_m_s2_(gravity_m_s2) {
     apply_gains();
   }
@@ -131,9 +146,8 @@ class CascadeCore {
     Eigen::Vector3d acc_f, omega_dot_f;
     for (int i = 0; i < 3; ++i) {
       acc_f[i] = acc_filter_[i].step(s.acc_world_m_s2[i], dt_s, limits_.derivative_filter_s);
-      const double raw = first_ || dt_s <= 0.0
-                             ? 0.0
-                             : (s.omega_body_rad_s[i] - omega_prev_[i]) / dt_s;
+      const double raw =
+          first_ || dt_s <= 0.0 ? 0.0 : (s.omega_body_rad_s[i] - omega_prev_[i]) / dt_s;
       omega_dot_f[i] = omega_dot_filter_[i].step(raw, dt_s, limits_.derivative_filter_s);
     }
     omega_prev_ = s.omega_body_rad_s;
@@ -202,8 +216,8 @@ class CascadeCore {
     out.rpy_des_rad = ta.rpy_des_rad;
 
     // ---- attitude P (quaternion error) → body-rate setpoint
-    const Eigen::Vector3d e_att = attitude_error_body(s.q_world_from_body,
-                                                      ta.q_world_from_body_des);
+    const Eigen::Vector3d e_att =
+        attitude_error_body(s.q_world_from_body, ta.q_world_from_body_des);
     Eigen::Vector3d rate_sp = gains_.kp_att_1_s.cwiseProduct(e_att);
     if (step.loop == StepLoop::kRollRate) rate_sp.x() = step_size;
     if (step.loop == StepLoop::kPitchRate) rate_sp.y() = step_size;

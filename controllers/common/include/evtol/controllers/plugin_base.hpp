@@ -28,59 +28,79 @@ inline Eigen::Vector3d vec3(const evtol::sdk::Params& p, const char* key) {
 inline std::vector<evtol::sdk::ParamSpec> cascade_schema() {
   using namespace evtol::sdk;
   return {
-      Str("mode", "route: fly the route; altitude_hold: hold the initial altitude only (fixed-"
-                  "attitude maneuvers); step: tuning experiment on one loop (evtolsim tune)")
+      Str("mode",
+          "route: fly the route; altitude_hold: hold the initial altitude only (fixed-"
+          "attitude maneuvers); step: tuning experiment on one loop (evtolsim tune)")
           .choices({"route", "altitude_hold", "step"})
           .def("route"),
       Real("kp_pos_xy", "1/s", "horizontal position gain (position error -> velocity setpoint)")
-          .range(0.0, 1e4).def(0.8),
+          .range(0.0, 1e4)
+          .def(0.8),
       Real("kp_pos_z", "1/s", "altitude gain (altitude error -> climb-rate setpoint)")
-          .range(0.0, 1e4).def(1.0),
+          .range(0.0, 1e4)
+          .def(1.0),
       Real("kp_vel_xy", "1/s", "horizontal velocity P gain -> target acceleration")
-          .range(0.0, 1e4).def(1.5),
+          .range(0.0, 1e4)
+          .def(1.5),
       Real("ki_vel_xy", "1/s^2", "horizontal velocity I gain").range(0.0, 1e6).def(0.1),
       Real("kd_vel_xy", "", "horizontal velocity D gain (on measured acceleration)")
-          .range(0.0, 100.0).def(0.0),
+          .range(0.0, 100.0)
+          .def(0.0),
       Real("kp_vel_z", "1/s", "vertical velocity P gain -> target acceleration")
-          .range(0.0, 1e4).def(2.0),
+          .range(0.0, 1e4)
+          .def(2.0),
       Real("ki_vel_z", "1/s^2", "vertical velocity I gain").range(0.0, 1e6).def(0.2),
       Real("kd_vel_z", "", "vertical velocity D gain (on measured acceleration)")
-          .range(0.0, 100.0).def(0.0),
+          .range(0.0, 100.0)
+          .def(0.0),
       Vec3("kp_att", "1/s", "attitude P gains roll, pitch, yaw (quaternion error -> rate setpoint)")
-          .range(0.0, 1e4).def(4.0, 4.0, 2.0),
+          .range(0.0, 1e4)
+          .def(4.0, 4.0, 2.0),
       Vec3("kp_rate", "1/s", "body-rate P gains p, q, r -> angular acceleration")
-          .range(0.0, 1e5).def(15.0, 15.0, 8.0),
+          .range(0.0, 1e5)
+          .def(15.0, 15.0, 8.0),
       Vec3("ki_rate", "1/s^2", "body-rate I gains").range(0.0, 1e6).def(1.0, 1.0, 0.5),
       Vec3("kd_rate", "", "body-rate D gains (on measured angular acceleration)")
-          .range(0.0, 100.0).def(0.0, 0.0, 0.0),
+          .range(0.0, 100.0)
+          .def(0.0, 0.0, 0.0),
       Real("v_max_xy_m_s", "m/s", "largest horizontal speed setpoint").range(0.1, 100.0).def(5.0),
       Real("v_max_up_m_s", "m/s", "largest climb-rate setpoint").range(0.1, 50.0).def(2.0),
       Real("v_max_down_m_s", "m/s", "largest sink-rate setpoint").range(0.1, 50.0).def(1.5),
       Real("a_max_xy_m_s2", "m/s^2", "largest horizontal target acceleration")
-          .range(0.01, 50.0).def(3.0),
+          .range(0.01, 50.0)
+          .def(3.0),
       Real("a_max_up_m_s2", "m/s^2", "largest upward target acceleration")
-          .range(0.01, 50.0).def(3.0),
+          .range(0.01, 50.0)
+          .def(3.0),
       Real("a_max_down_m_s2", "m/s^2", "largest downward target acceleration (< g)")
-          .range(0.01, 9.0).def(3.0),
+          .range(0.01, 9.0)
+          .def(3.0),
       Real("tilt_max_rad", "rad", "largest commanded tilt of the thrust axis")
-          .range(0.01, 1.2).def(0.6),
+          .range(0.01, 1.2)
+          .def(0.6),
       Vec3("rate_max_rad_s", "rad/s", "largest body-rate setpoints p, q, r")
-          .range(0.01, 20.0).def(1.0, 1.0, 0.5),
+          .range(0.01, 20.0)
+          .def(1.0, 1.0, 0.5),
       Vec3("alpha_max_rad_s2", "rad/s^2", "largest commanded angular accelerations")
-          .range(0.01, 1000.0).def(10.0, 10.0, 5.0),
+          .range(0.01, 1000.0)
+          .def(10.0, 10.0, 5.0),
       Real("vel_integral_limit_m_s2", "m/s^2", "bound on each velocity integrator's output")
-          .range(0.0, 20.0).def(1.0),
+          .range(0.0, 20.0)
+          .def(1.0),
       Real("rate_integral_limit_rad_s2", "rad/s^2", "bound on each rate integrator's output")
-          .range(0.0, 1e4).def(1.0),
+          .range(0.0, 1e4)
+          .def(1.0),
       Real("derivative_filter_s", "s", "time constant of the low-pass on measured derivatives")
-          .range(0.0, 1.0).def(0.01),
+          .range(0.0, 1.0)
+          .def(0.01),
       Bool("use_speed_hints", "cap the horizontal speed at the route's speed_hint_m_s").def(true),
       Str("step_loop", "mode=step: the loop whose setpoint is stepped")
-          .choices({"roll_rate", "pitch_rate", "yaw_rate", "roll", "pitch", "yaw", "vz", "z",
-                    "vx", "x"})
+          .choices(
+              {"roll_rate", "pitch_rate", "yaw_rate", "roll", "pitch", "yaw", "vz", "z", "vx", "x"})
           .def("z"),
       Real("step_size", "", "mode=step: step height (rad/s, rad, m/s or m by loop)")
-          .range(-100.0, 100.0).def(0.1),
+          .range(-100.0, 100.0)
+          .def(0.1),
       Real("step_time_s", "s", "mode=step: when the step is applied").range(0.0, 1e4).def(0.5),
   };
 }

@@ -12,9 +12,9 @@ namespace evtol::controllers {
 
 /// Result of one look-ahead query.
 struct LookaheadPoint {
-  Eigen::Vector3d target_world_m = Eigen::Vector3d::Zero();  ///< carrot on the active segment
+  Eigen::Vector3d target_world_m = Eigen::Vector3d::Zero();      ///< carrot on the active segment
   Eigen::Vector3d projection_world_m = Eigen::Vector3d::Zero();  ///< foot point on the segment
-  double cross_track_m = 0.0;  ///< |p − foot point|
+  double cross_track_m = 0.0;                                    ///< |p − foot point|
 };
 
 /// Carrot chasing on the segment a → b (Sujit, Saripalli & Sousa, IEEE CSM 34(1) 2014; see
@@ -118,9 +118,15 @@ class RouteTracker {
       if (horizontal[i]) continue;
       bool found = false;
       for (std::size_t k = i + 1; k < n && !found; ++k)
-        if (horizontal[k]) { headings_[i] = headings_[k]; found = true; }
+        if (horizontal[k]) {
+          headings_[i] = headings_[k];
+          found = true;
+        }
       for (std::size_t k = i; k-- > 1 && !found;)
-        if (horizontal[k]) { headings_[i] = headings_[k]; found = true; }
+        if (horizontal[k]) {
+          headings_[i] = headings_[k];
+          found = true;
+        }
     }
     if (n > 1) headings_[0] = headings_[1];
   }
