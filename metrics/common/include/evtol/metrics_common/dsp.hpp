@@ -4,6 +4,7 @@
 // cross-correlation delay of Eq. (3), and the Welch/H1 frequency-response estimate with a
 // first-order fit. Header-only, standard library + Eigen's FFT; no engine dependency, so plugin
 // authors can use it out of tree.
+#include <Eigen/Dense>
 #include <unsupported/Eigen/FFT>
 
 #include <algorithm>
@@ -301,33 +302,29 @@ struct FirstOrderFit {
   }
 };
 
-/// Least-squares fit of y[k+1] = a y[k] + b (u[k] + u[k+1])/2 on uniform samples (an ARX(1,1)
-/// model, Ljung, System Identification, 2nd ed., §4.2) in the trapezoidal (Tustin) form of
-/// y' = −ω_c y + K ω_c u, so a = (1 − ω_c Δt/2)/(1 + ω_c Δt/2), b = K (1 − a), i.e.
-/// ω_c = (2/Δt)(1 − a)/(1 + a), K = b/(1 − a). No detrending: a first order has no offset.
+/// Least-squares fit of y[k+1] = a y[k] + b (u[k] + u[k+1])/2 + c on uniform samples (an ARX(1,1)
+/// model with offset, Ljung, System Identification, 2nd ed., §4.2) in the trapezoidal (Tustin)
+/// form of y' = −ω_c y + K ω_c u, so a = (1 − ω_c Δt/2)/(1 + ω_c Δt/2), b = K (1 − a), i.e.
+/// ω_c = (2/Δt)(1 − a)/(1 + a), K = b/(1 − a). The offset c absorbs a non-equilibrium start.
 inline FirstOrderFit fit_first_order(std::span<const double> u, std::span<const double> y,
                                      double dt_s) {
   FirstOrderFit f;
   if (u.size() != y.size() || u.size() < 4) return f;
-  double syy = 0, syu = 0, suu = 0, sy1y = 0, sy1u = 0;
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();
   for (std::size_t k = 0; k + 1 < y.size(); ++k) {
-    const double ub = 0.5 * (u[k] + u[k + 1]);
-    syy += y[k] * y[k];
-    syu += y[k] * ub;
-    suu += ub * ub;
-    sy1y += y[k + 1] * y[k];
-    sy1u += y[k + 1] * ub;
+    const Eigen::Vector3d phi(y[k], 0.5 * (u[k] + u[k + 1]), 1.0);
+    M += phi * phi.transpose();
+    r += phi * y[k + 1];
   }
-  const double det = syy * suu - syu * syu;
-  if (!(std::abs(det) > 1e-300)) return f;
-  const double a = (sy1y * suu - sy1u * syu) / det;
-  const double b = (syy * sy1u - syu * sy1y) / det;
-  if (!(a > -1.0 && a < 1.0)) return f;
+  const Eigen::Vector3d th = M.ldlt().solve(r);
+  const double a = th[0], b = th[1], c = th[2];
+  if (!th.allFinite() || !(a > -1.0 && a < 1.0)) return f;
   f.corner_rad_s = 2.0 / dt_s * (1.0 - a) / (1.0 + a);
   f.gain = b / (1.0 - a);
   double r2 = 0.0;
   for (std::size_t k = 0; k + 1 < y.size(); ++k) {
-    const double e = y[k + 1] - a * y[k] - b * 0.5 * (u[k] + u[k + 1]);
+    const double e = y[k + 1] - a * y[k] - b * 0.5 * (u[k] + u[k + 1]) - c;
     r2 += e * e;
   }
   f.residual_rms = std::sqrt(r2 / static_cast<double>(y.size() - 1));

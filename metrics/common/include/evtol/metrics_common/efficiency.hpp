@@ -133,11 +133,11 @@ class Efficiency final : public sdk::MetricEvaluator {
       const auto td = decimate(rec.t);
       std::vector<double> Pk;
       for (double P : decimate(m.P_W)) Pk.push_back(P / 1e3);
-      out.curve("power", "Rotor power P = sum(omega_i tau_i)/k", m.label, "time t [s]",
+      out.curve("energy/power", "Rotor power P = sum(omega_i tau_i)/k", m.label, "time t [s]",
                 "power P [kW]", td, Pk);
       std::vector<double> Ec = dsp::cumulative_trapezoid(rec.t, m.P_W);
       for (double& e : Ec) e /= J_per_kWh;
-      out.curve("energy", "Cumulative energy (trapezoidal rule)", m.label, "time t [s]",
+      out.curve("energy/cumulative", "Cumulative energy (trapezoidal rule)", m.label, "time t [s]",
                 "energy E [kWh]", td, decimate(Ec));
     }
     out.number("k", k_, "");

@@ -13,7 +13,7 @@
 //
 // Frequency domain: Bode diagram of v_x over F_x during `bode_phase` (the initial forward motion)
 // by the H1 estimator (Welch, Hann, 50 % overlap, `bode_segments` segments), and a first-order model
-// G(s) = K/(1 + s/ω_c) fitted in the time domain (least squares, Tustin form). F_x is the forward
+// G(s) = K/(1 + s/ω_c) fitted in the time domain (least squares, Tustin form with an offset term). F_x is the forward
 // propulsive force, F_x = m a_x − F_x,aero (total force minus the recorded aerodynamic force, so
 // that G = 1/(m s + D) with D the aerodynamic damping), or F_x = m a_x with bode_force = total.
 #include <cmath>
@@ -218,11 +218,7 @@ class Responsiveness final : public sdk::MetricEvaluator {
     const auto nseg = static_cast<std::size_t>(p_.integer("bode_segments"));
     const std::size_t seg = nseg == 1 ? tg.size() : 2 * tg.size() / (nseg + 1);
     const auto fr = dsp::h1_estimate(F, vx, fs, seg);
-    // Remove the window's initial values: the first-order model describes the deviation.
-    std::vector<double> du(F), dy(vx);
-    for (double& x : du) x -= F.front();
-    for (double& x : dy) x -= vx.front();
-    const auto fit = dsp::fit_first_order(du, dy, dt);
+    const auto fit = dsp::fit_first_order(F, vx, dt);
     out.text(pre + "estimator", "H1 = Sxy/Sxx, Welch, Hann window, 50 % overlap, mean removed");
     out.text(pre + "force", prop ? "F_x = m*ax - Fx_aero (propulsive)" : "F_x = m*ax (total)");
     out.number(pre + "t_start_s", ta, "s");
@@ -245,11 +241,11 @@ class Responsiveness final : public sdk::MetricEvaluator {
       out.number(pre + "phase_low_deg", ph_deg.front(), "deg");
       out.number(pre + "phase_high_deg", ph_deg.back(), "deg");
       out.number(pre + "f_max_hz", f.back(), "Hz");
-      out.curve("bode_gain", "Bode diagram v_x / F_x: gain", "H1 estimate", "frequency f [Hz]",
+      out.curve("bode/gain", "Bode diagram v_x / F_x: gain", "H1 estimate", "frequency f [Hz]",
                 "gain |v_x/F_x| [dB re 1 m/(s·N)]", f, g_db, true, false);
-      out.curve("bode_phase", "Bode diagram v_x / F_x: phase", "H1 estimate", "frequency f [Hz]",
+      out.curve("bode/phase", "Bode diagram v_x / F_x: phase", "H1 estimate", "frequency f [Hz]",
                 "phase [deg]", f, ph_deg, true, false);
-      out.curve("bode_coherence", "Coherence of the H1 estimate", "γ²", "frequency f [Hz]",
+      out.curve("bode/coherence", "Coherence of the H1 estimate", "γ²", "frequency f [Hz]",
                 "coherence [-]", f, coh, true, false);
     }
     if (fit.ok) {
@@ -267,9 +263,9 @@ class Responsiveness final : public sdk::MetricEvaluator {
           gm_db.push_back(20.0 * std::log10(std::abs(fit.response(fi))));
           phm_deg.push_back(dsp::rad2deg(std::arg(fit.response(fi))));
         }
-        out.curve("bode_gain", "Bode diagram v_x / F_x: gain", "first-order fit", "frequency f [Hz]",
+        out.curve("bode/gain", "Bode diagram v_x / F_x: gain", "first-order fit", "frequency f [Hz]",
                   "gain |v_x/F_x| [dB re 1 m/(s·N)]", fm, gm_db, true, false);
-        out.curve("bode_phase", "Bode diagram v_x / F_x: phase", "first-order fit",
+        out.curve("bode/phase", "Bode diagram v_x / F_x: phase", "first-order fit",
                   "frequency f [Hz]", "phase [deg]", fm, phm_deg, true, false);
       }
       out.table_row("bode", "Bode v_x/F_x: first-order fit G(s) = K/(1 + s/ω_c)",

@@ -1,0 +1,285 @@
+// The four evaluators through the real plugin path (SDK descriptor -> registry -> MetricInstance ->
+// result sink -> collected JSON), registered in-process with Registry::add_entry so that this test
+// does not depend on the built .so files (tests/validation/metrics_cli.cpp covers those).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "../metrics/common/include/evtol/metrics_common/efficiency.hpp"
+#include "../metrics/common/include/evtol/metrics_common/maneuverability.hpp"
+#include "../metrics/common/include/evtol/metrics_common/responsiveness.hpp"
+#include "../metrics/common/include/evtol/metrics_common/smoothness.hpp"
+#include "evtol/config/vehicle.hpp"
+#include "evtol/core/error.hpp"
+#include "evtol/metrics/evaluate.hpp"
+#include "evtol/plugin/registry.hpp"
+#include "evtol/plugin/vehicle_info.hpp"
+#include "unit/metrics/synthetic_flight.hpp"
+
+extern "C" const evtol_plugin_list* metrics_test_entry(std::uint32_t major, std::uint32_t minor) {
+  return evtol::sdk::detail::plugin_list<evtol::metrics::Maneuverability,
+                                         evtol::metrics::Responsiveness,
+                                         evtol::metrics::Efficiency, evtol::metrics::Smoothness>(
+      major, minor);
+}
+
+namespace {
+using namespace evtol;
+using metrics::TimeSeries;
+using nlohmann::json;
+using ::testing::HasSubstr;
+
+const plugin::Registry& registry() {
+  static plugin::Registry reg = [] {
+    plugin::Registry r;
+    EXPECT_TRUE(r.add_entry(&metrics_test_entry, "metrics test"));
+    return r;
+  }();
+  return reg;
+}
+
+config::PluginRequest request(const std::string& type, const std::string& params = "{}") {
+  config::PluginRequest r;
+  r.type = type;
+  r.params_yaml = params;
+  r.key_path = "metrics[0]";
+  r.where = SourceLocation{"test", 1, 1};
+  r.params_where = r.where;
+  return r;
+}
+
+json run(const TimeSeries& ts, const std::string& type, const std::string& params = "{}",
+         const evtol_vehicle_info* v = nullptr) {
+  const auto res = metrics::evaluate(ts, v, {request(type, params)}, registry());
+  return res.metrics.at(0).values;
+}
+
+const config::VehicleConfig& quad() {
+  static const config::VehicleConfig v =
+      config::load_vehicle(std::filesystem::path(EVTOL_TEST_DATA_DIR) / "metrics" / "quad.yaml");
+  return v;
+}
+
+/// A series with the given columns on a uniform grid; phases as given (or one "all").
+TimeSeries make_series(double rate_hz, double T, const std::vector<std::string>& names,
+                       const std::function<std::vector<double>(double)>& row,
+                       std::vector<metrics::Phase> phases = {}) {
+  TimeSeries ts;
+  ts.source = "<test>";
+  ts.names = names;
+  ts.columns.assign(names.size(), {});
+  const auto N = static_cast<std::size_t>(std::llround(T * rate_hz)) + 1;
+  for (std::size_t r = 0; r < N; ++r) {
+    const double t = static_cast<double>(r) / rate_hz;
+    const auto v = row(t);
+    for (std::size_t c = 0; c < names.size(); ++c) ts.columns[c].push_back(v[c]);
+  }
+  ts.phases = phases.empty() ? std::vector<metrics::Phase>{{"all", 0.0, T}} : phases;
+  return ts;
+}
+
+// ------------------------------------------------------------------ efficiency
+TEST(Efficiency, ThreeMethodsOnSyntheticFlight) {
+  const TimeSeries ts = metrics::testing::synthetic_flight();
+  const plugin::VehicleInfo vi(quad());
+  const json j = run(ts, "efficiency", "{}", vi.c_info());
+  const double E_rpm = j["methods"]["rpm_only"]["total_J"], E_aero = j["methods"]["aero_torque"]["total_J"],
+               E_in = j["methods"]["with_inertia"]["total_J"];
+  std::printf("E rpm_only %.3f J, aero_torque %.3f J, with_inertia %.3f J\n", E_rpm, E_aero, E_in);
+  // torque_i = 1.3 B ω² in the synthetic flight: aero_torque = 1.3 × rpm_only exactly.
+  EXPECT_NEAR(E_aero / E_rpm, 1.3, 1e-9);
+  // Rotor speed starts and ends at hover: the inertia term integrates to ~0.
+  EXPECT_NEAR(E_in, E_aero, 1e-4 * E_aero);
+  double sum = 0.0;
+  for (const auto& p : j["methods"]["aero_torque"]["phases"]) sum += p["E_J"].get<double>();
+  EXPECT_NEAR(sum, E_aero, 1e-9 * E_aero);
+  EXPECT_NEAR(j["methods"]["aero_torque"]["total_kWh"].get<double>(), E_aero / 3.6e6, 1e-15);
+  EXPECT_NEAR(j["methods"]["aero_torque"]["per_passenger_kWh"].get<double>(), E_aero / 3.6e6, 1e-15);
+  EXPECT_NEAR(j["methods"]["aero_torque"]["per_kg_Wh"].get<double>(), E_aero / 3600.0 / 2.0, 1e-12);
+  EXPECT_EQ(j["methods"]["aero_torque"]["phases"][1]["name"], "forward_acceleration");
+  // Hover-power sanity: P = 4 B ω³ / k with ω = 500 rad/s, k = 0.72 → 208 W; 14 s ≈ 2.9 kJ.
+  EXPECT_NEAR(E_rpm / 14.0, 4 * 3e-7 * std::pow(500.0, 3) / 0.72, 0.15 * 208.0);
+}
+
+TEST(Efficiency, WithoutVehicleSkipsMethodsThatNeedItAndSaysWhy) {
+  const json j = run(metrics::testing::synthetic_flight(), "efficiency");
+  EXPECT_THAT(j["methods"]["rpm_only"]["skipped"].get<std::string>(), HasSubstr("--vehicle"));
+  EXPECT_THAT(j["methods"]["with_inertia"]["skipped"].get<std::string>(), HasSubstr("inertia"));
+  EXPECT_TRUE(j["methods"]["aero_torque"]["total_kWh"].is_number());
+}
+
+TEST(Efficiency, ParameterKScalesPower) {
+  const TimeSeries ts = metrics::testing::synthetic_flight();
+  const double a = run(ts, "efficiency", "{k: 0.72}")["methods"]["aero_torque"]["total_J"];
+  const double b = run(ts, "efficiency", "{k: 0.36}")["methods"]["aero_torque"]["total_J"];
+  EXPECT_NEAR(b / a, 2.0, 1e-12);
+}
+
+// ------------------------------------------------------------------ smoothness
+TEST(Smoothness, PureSinesGiveWeightedRmsAndClass) {
+  const double A = 0.4, B = 0.3;
+  const TimeSeries ts = make_series(
+      500.0, 40.0, {"t", "fx_body", "fy_body", "fz_body"},
+      [&](double t) {
+        return std::vector<double>{t, A * std::sin(2 * std::numbers::pi * 1.0 * t), 0.0,
+                                   9.80665 + B * std::sin(2 * std::numbers::pi * 8.0 * t)};
+      },
+      {{"warmup", 0.0, 20.0}, {"steady", 20.0, 40.0}});
+  const json j = run(ts, "smoothness");
+  namespace iso = metrics::iso2631;
+  const double wx = iso::analog_magnitude(iso::Weighting::Wd, 1.0) * A / std::numbers::sqrt2;
+  const double wz = iso::analog_magnitude(iso::Weighting::Wk, 8.0) * B / std::numbers::sqrt2;
+  const json& p = j["phases"][1];
+  std::printf("steady: a_wx %.5f (expect %.5f), a_wz %.5f (expect %.5f), a_v %.5f %s\n",
+              p["a_wx"].get<double>(), wx, p["a_wz"].get<double>(), wz, p["a_v"].get<double>(),
+              p["class"].get<std::string>().c_str());
+  EXPECT_NEAR(p["a_wx"].get<double>(), wx, 0.02 * wx);
+  EXPECT_NEAR(p["a_wz"].get<double>(), wz, 0.02 * wz);
+  EXPECT_NEAR(p["a_wy"].get<double>(), 0.0, 1e-12);
+  const double av = std::hypot(1.4 * wx, wz);
+  EXPECT_NEAR(p["a_v"].get<double>(), av, 0.02 * av);
+  EXPECT_EQ(p["class"], iso::comfort_class(p["a_v"].get<double>()));
+  EXPECT_NEAR(p["crest_factor_x"].get<double>(), std::numbers::sqrt2, 0.02);
+  EXPECT_TRUE(j["overall"]["vdv_z"].is_number());
+  EXPECT_TRUE(j["overall"]["mtvv_z"].is_number());
+}
+
+TEST(Smoothness, GravityAtRestIsNotDiscomfort) {
+  // Hover at 1 g: specific force relative to its initial value is zero -> a_v = 0, Comfortable.
+  const TimeSeries ts = make_series(500.0, 5.0, {"t", "fx_body", "fy_body", "fz_body"},
+                                    [](double t) { return std::vector<double>{t, 0, 0, 9.80665}; });
+  const json j = run(ts, "smoothness");
+  EXPECT_LT(j["overall"]["a_v"].get<double>(), 1e-9);
+  EXPECT_EQ(j["overall"]["class"], "Comfortable");
+}
+
+TEST(Smoothness, RefusesRecordBelow250Hz) {
+  const TimeSeries ts = make_series(100.0, 5.0, {"t", "fx_body", "fy_body", "fz_body"},
+                                    [](double t) { return std::vector<double>{t, 0, 0, 9.8}; });
+  try {
+    (void)run(ts, "smoothness");
+    FAIL() << "expected a refusal";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("sample rate is 100 Hz"));
+    EXPECT_THAT(e.what(), HasSubstr("at least 250 Hz"));
+  }
+}
+
+// ------------------------------------------------------------------ maneuverability
+TEST(Maneuverability, ConstantAlphaGivesConstantHAndCountsExcludedSamples) {
+  // Level flight, pitched 10° nose-down, accelerating at 1.5 m/s² from rest: α = 10° once moving.
+  const double th = 10.0 * std::numbers::pi / 180.0, a = 1.5;
+  const TimeSeries ts = make_series(
+      100.0, 10.0, {"t", "vx", "vy", "vz", "ax", "ay", "az", "roll", "pitch", "yaw"},
+      [&](double t) { return std::vector<double>{t, a * t, 0, 0, a, 0, 0, 0, th, 0}; });
+  const json j = run(ts, "maneuverability");
+  const json& p = j["phases"][0];
+  const double h = a / std::sin(th);
+  std::printf("h_max %.5f (expect %.5f), CV %.2e, excluded slow %d\n", p["h_max_m_s2"].get<double>(),
+              h, p["h_cv"].get<double>(), p["excluded_low_speed"].get<int>());
+  EXPECT_NEAR(p["h_max_m_s2"].get<double>(), h, 1e-9 * h);
+  EXPECT_NEAR(p["h_mean_m_s2"].get<double>(), h, 1e-9 * h);
+  EXPECT_LT(p["h_cv"].get<double>(), 1e-9);
+  // V < 0.5 m/s for t < 1/3 s: samples 0..33 excluded (34 samples), counted not dropped.
+  EXPECT_EQ(p["excluded_low_speed"].get<int>(), 34);
+  EXPECT_EQ(p["valid_samples"].get<int>() + p["excluded_low_speed"].get<int>() +
+                p["excluded_small_alpha"].get<int>(),
+            p["samples"].get<int>());
+}
+
+TEST(Maneuverability, NearZeroAlphaIsExcludedAndReported) {
+  // Level flight at zero pitch: α = 0 -> every moving sample hits the guard.
+  const TimeSeries ts = make_series(
+      100.0, 2.0, {"t", "vx", "vy", "vz", "ax", "ay", "az", "roll", "pitch", "yaw"},
+      [&](double t) { return std::vector<double>{t, 5.0, 0, 0, 0.0 * t, 0, 0, 0, 0, 0}; });
+  const json j = run(ts, "maneuverability");
+  EXPECT_EQ(j["phases"][0]["valid_samples"].get<int>(), 0);
+  EXPECT_EQ(j["phases"][0]["excluded_small_alpha"].get<int>(), 201);
+  EXPECT_THAT(j["phases"][0]["note"].get<std::string>(), HasSubstr("no valid sample"));
+}
+
+TEST(Maneuverability, SyntheticFlightForwardPhaseIsPositive) {
+  const json j = run(metrics::testing::synthetic_flight(), "maneuverability");
+  const json& p = j["phases"][1];
+  EXPECT_EQ(p["name"], "forward_acceleration");
+  // Thrust tilt balances a_x: tan θ = (m a_x + D v)/(m g) -> h ≈ g for small drag.
+  EXPECT_GT(p["h_mean_m_s2"].get<double>(), 5.0);
+  EXPECT_LT(p["h_mean_m_s2"].get<double>(), 15.0);
+}
+
+// ------------------------------------------------------------------ responsiveness
+TEST(Responsiveness, RecoversKnownPositionDelay) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::vector<double> target(2001);
+  for (double& v : target) v = n01(rng);
+  const int D = 25;  // samples at 100 Hz = 0.25 s
+  int idx = 0;
+  const TimeSeries ts = make_series(100.0, 20.0, {"t", "target_x", "x"}, [&](double t) {
+    const int k = idx++;
+    (void)t;
+    return std::vector<double>{static_cast<double>(k) / 100.0, target[static_cast<std::size_t>(k)],
+                               k >= D ? target[static_cast<std::size_t>(k - D)] : 0.0};
+  });
+  const json j = run(ts, "responsiveness", "{t0_s: 5.0, window_s: 3.0}");
+  const json& p = j["pairs"]["position_x"];
+  std::printf("n_d %d, T_d %.4f s, eta %.5f\n", p["n_d"].get<int>(), p["T_d_s"].get<double>(),
+              p["eta"].get<double>());
+  EXPECT_EQ(p["n_d"].get<int>(), D);
+  EXPECT_NEAR(p["T_d_s"].get<double>(), 0.25, 1e-9);
+  EXPECT_NEAR(p["eta"].get<double>(), 0.25 / 3.0, 1e-9);
+  EXPECT_THAT(j["pairs"]["thrust"]["skipped"].get<std::string>(), HasSubstr("missing column"));
+  EXPECT_THAT(j["bode"]["skipped"].get<std::string>(), HasSubstr("missing column"));
+}
+
+TEST(Responsiveness, BodeOfFirstOrderVelocityResponse) {
+  const double m = 40.0, Dd = 80.0, fs = 50.0, dt = 1.0 / fs;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const std::size_t N = 6001;
+  std::vector<double> F(N), v(N, 0.0);
+  for (double& f : F) f = 100.0 * n01(rng);
+  for (std::size_t k = 0; k + 1 < N; ++k)
+    v[k + 1] = ((1 - Dd * dt / (2 * m)) * v[k] + dt / (2 * m) * (F[k] + F[k + 1])) / (1 + Dd * dt / (2 * m));
+  std::size_t idx = 0;
+  const TimeSeries ts = make_series(fs, static_cast<double>(N - 1) * dt, {"t", "vx", "ax", "Fx"}, [&](double) {
+    const std::size_t k = idx++;
+    return std::vector<double>{static_cast<double>(k) * dt, v[k], (F[k] - Dd * v[k]) / m, -Dd * v[k]};
+  });
+  const json j = run(ts, "responsiveness", "{mass_kg: 40.0, bode_segments: 8}");
+  const json& b = j["bode"];
+  std::printf("fit K %.6f (1/D %.6f), corner %.4f rad/s (D/m %.4f), phase at %.2f Hz %.1f deg\n",
+              b["fit"]["gain_m_s_per_N"].get<double>(), 1 / Dd, b["fit"]["corner_rad_s"].get<double>(),
+              Dd / m, b["f_max_hz"].get<double>(), b["phase_high_deg"].get<double>());
+  EXPECT_NEAR(b["fit"]["gain_m_s_per_N"].get<double>(), 1 / Dd, 1e-6 / Dd);
+  EXPECT_NEAR(b["fit"]["corner_rad_s"].get<double>(), Dd / m, 1e-6);
+  EXPECT_EQ(b["fit"]["phase_asymptote_deg"].get<double>(), -90.0);
+  EXPECT_NEAR(b["fit"]["damping_N_s_per_m"].get<double>(), Dd, 1e-3);
+  EXPECT_NEAR(b["fit"]["effective_mass_kg"].get<double>(), m, 1e-3);
+  EXPECT_LT(b["phase_high_deg"].get<double>(), -80.0);
+}
+
+TEST(Responsiveness, SyntheticFlightPairsAreEvaluated) {
+  const TimeSeries ts = metrics::testing::synthetic_flight();
+  const plugin::VehicleInfo vi(quad());
+  const json j = run(ts, "responsiveness", "{}", vi.c_info());
+  for (const char* k : {"position_x", "rotor_speed_1", "rotor_speed_mean", "thrust"}) {
+    ASSERT_TRUE(j["pairs"][k]["T_d_s"].is_number()) << k << ": " << j["pairs"][k].dump();
+    EXPECT_GT(j["pairs"][k]["n_d"].get<int>(), 0);
+  }
+  EXPECT_TRUE(j["bode"]["fit"]["corner_rad_s"].is_number()) << j["bode"].dump();
+}
+
+TEST(Responsiveness, UnknownParameterIsLocatedConfigError) {
+  try {
+    (void)run(metrics::testing::synthetic_flight(), "responsiveness", "{window: 3}");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("window"));
+  }
+}
+
+}  // namespace
