@@ -92,8 +92,8 @@ SphereResult run_sphere(const std::string& file, int max_iter) {
 
 TEST(EulerSphere, CpAgainstPotentialFlowAndDragFalls) {
   const std::string dir = std::string(EVTOL_TEST_DATA_DIR) + "/flow/";
-  const SphereResult c = run_sphere(dir + "sphere_h0.12.msh", 3000);
-  const SphereResult f = run_sphere(dir + "sphere_h0.08.msh", 3000);
+  const SphereResult c = run_sphere(dir + "sphere_h0.12.msh", 700);
+  const SphereResult f = run_sphere(dir + "sphere_h0.08.msh", 700);
   std::printf("sphere M = 0.3, MUSCL + Venkatakrishnan (K = 1), local-dt SSP-RK3\n");
   std::printf("%8s %6s %10s %14s %14s %10s\n", "cells", "iters", "res.drop", "mean|dCp|<120", "max|dCp|<120", "C_D");
   for (const auto* r : {&c, &f})

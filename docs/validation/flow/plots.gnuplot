@@ -17,7 +17,7 @@ plot dir.'/sod_profile.dat' u 1:4 w p pt 7 ps 0.3 t 'computed', '' u 1:7 w l lw 
 unset multiplot
 set terminal pngcairo size 800,520 font ",10"
 set output dir.'/sphere_cp.png'
-set title "Sphere, M = 0.3, finer grid: surface Cp (wall faces) vs potential flow"
+set title "Sphere, M = 0.3, 17.7k tets, 3000 local-dt RK3 iterations (NOT converged): Cp vs potential flow"
 set xlabel 'theta from the front stagnation point (deg)'
 set ylabel 'Cp'
 set xrange [0:180]
