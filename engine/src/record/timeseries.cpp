@@ -70,8 +70,8 @@ void CsvTimeSeriesWriter::row(std::span<const double> values, std::string_view p
   char* const end = buf_.data() + buf_.size();
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (i) *p++ = ',';
-    // 10 significant digits: well below the integration error, and compact.
-    p = std::to_chars(p, end, values[i], std::chars_format::general, 10).ptr;
+    // Shortest round-trip form (exact, and about 2x faster than a fixed precision).
+    p = std::to_chars(p, end, values[i]).ptr;
     if (i == 0) {
       *p++ = ',';
       std::memcpy(p, phase.data(), phase.size());

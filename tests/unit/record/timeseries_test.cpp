@@ -59,7 +59,7 @@ TEST(TimeSeries, CsvIsFlushedAsItGrows) {
   lines = lines_of(dir / "timeseries.csv");
   ASSERT_EQ(lines.size(), 11u);
   EXPECT_EQ(lines[0].substr(0, 16), "t,phase,x,y,z,vx");
-  EXPECT_THAT(lines[2], ::testing::StartsWith("0.002,ascent,0,0,0.3333333333,"));
+  EXPECT_THAT(lines[2], ::testing::StartsWith("0.002,ascent,0,0,0.3333333333333333,"));
   // Every row has as many fields as the header.
   const auto count = [](const std::string& s) { return std::count(s.begin(), s.end(), ','); };
   for (const auto& l : lines) EXPECT_EQ(count(l), count(lines[0]));
