@@ -81,7 +81,7 @@ std::vector<std::filesystem::path> render(const std::filesystem::path& dir,
         height, q(png_tmp.string()));
     if (np > 1) script += fmt::format("set multiplot layout {},1 title {}\n", np, q(f.title));
     for (const auto& p : f.panels) {
-      script += "unset logscale\nset autoscale\nunset size\n";
+      script += "unset logscale\nset autoscale\nset size noratio\n";
       script += fmt::format("set title {} noenhanced\nset xlabel {} noenhanced\nset ylabel {} noenhanced\n",
                             q(np > 1 ? p.title : (f.title.empty() ? p.title : f.title)),
                             q(p.x_label), q(p.y_label));
