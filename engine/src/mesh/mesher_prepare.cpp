@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <unordered_map>
 
@@ -171,13 +172,14 @@ double cylinder_gap(const RotorDomain& a, const RotorDomain& b, Vec3* where) {
     *where = a.hub_m + 0.5 * d;
     return std::max(radial_gap, axial_gap);
   }
+  *where = 0.5 * (a.hub_m + b.hub_m);
   for (const auto& [p, q] : {std::pair{&a, &b}, std::pair{&b, &a}})
     for (const Vec3& s : cylinder_samples(*p, false))
       if (inside_margin(*q, s) > 0.0) {
         *where = s;
         return -1.0;
       }
-  return 0.0;
+  return std::numeric_limits<double>::infinity();  // no sample of either inside the other
 }
 
 /// Recursively splits a triangle until its edges are below h and tests the points.

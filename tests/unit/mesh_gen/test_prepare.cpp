@@ -86,6 +86,12 @@ TEST(MeshPrepare, RefusesOverlappingTiltedSubDomains) {
   EXPECT_THAT(refusal("overlap_tilt", s), HasSubstr("the rotor sub-domains of 'rotor_1' and 'rotor_2' overlap"));
 }
 
+TEST(MeshPrepare, AcceptsSeparateTiltedSubDomains) {
+  TestVehicleSpec s;
+  s.rotors = {{"rotor_1", {-0.55, 0.0, 0.3}}, {"rotor_2", {0.55, 0.0, 0.3}, {0.2, 0.0, 1.0}}};
+  EXPECT_EQ(refusal("tilt_ok", s), "");
+}
+
 TEST(MeshPrepare, AcceptsCoaxialPairsWithBodyCellsBetween) {
   TestVehicleSpec s;
   s.rotors = {{"rotor_1", {0, 0, 0.5}, {0, 0, 1}, "rotor_2", "ccw"},
