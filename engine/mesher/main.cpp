@@ -208,8 +208,9 @@ DomainMesh extract_current(const std::string& name, const std::map<std::string, 
 }
 
 void set_common_options(const json& job) {
-  gmsh::option::setNumber("General.Terminal", job.value("verbose", false) ? 1 : 0);
-  gmsh::option::setNumber("General.Verbosity", job.value("verbose", false) ? 5 : 2);
+  // Gmsh's own errors always reach the log (the engine shows its tail); details only if verbose.
+  gmsh::option::setNumber("General.Terminal", 1);
+  gmsh::option::setNumber("General.Verbosity", job.value("verbose", false) ? 5 : 1);
   gmsh::option::setNumber("General.NumThreads", job.value("threads", 1));
   gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
