@@ -1,10 +1,11 @@
 # Dodecarotor on the paper's common four-phase route (§4.2: up 5 m, forward 50 m, down 5 m) with
 # the paper's PID + look-ahead controller, on the control model (rpm aero model, no body drag unless the vehicle sets it).
-# Gains: the vehicle's controller_defaults.pid_lookahead, found by `evtolsim tune` (docs/controllers.md).
+# Gains, limits and the 3 m look-ahead: the vehicle's controller_defaults.pid_lookahead (tuned loops +
+# route refinement, docs/controllers.md).
 name: dodecarotor_route_pid
 vehicle: ../vehicles/dodecarotor/vehicle.yaml
 route: ../routes/four_phase.yaml
-controller: {type: pid_lookahead, params: {lookahead_m: 16.0}}
+controller: {type: pid_lookahead, params: {}}
 aero: {type: rpm, params: {}}
 initial: {position_m: [0, 0, 0], velocity_m_s: [0, 0, 0], attitude_rpy_rad: [0, 0, 0], omega_body_rad_s: [0, 0, 0], rotors_at_hover: true}
 constraint: {type: none}

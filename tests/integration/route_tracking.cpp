@@ -50,7 +50,19 @@ struct Flight {
   double rms_acc_z_m_s2 = 0;  ///< RMS of a_z over the flight
   double max_alt_m = 0;
   double max_route_deviation_m = 0;  ///< max distance from the route polyline (any segment)
+  /// The same, outside the corner regions: points within kCornerRadius_m of an interior
+  /// waypoint are left out (the tracker switches 0.3 m before a corner, so every controller that
+  /// switches there cuts it by up to that much).
+  double max_route_deviation_outside_corners_m = 0;
 };
+
+constexpr double kCornerRadius_m = 0.5;
+
+double distance_to_corner(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& w) {
+  double best = 1e300;
+  for (std::size_t i = 1; i + 1 < w.size(); ++i) best = std::min(best, (p - w[i]).norm());
+  return best;
+}
 
 double distance_to_route(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& w) {
   double best = 1e300;
@@ -83,8 +95,11 @@ Flight fly(const std::string& scenario_file) {
   so.on_step = [&](const sim::StepView& v) {
     const Eigen::Vector3d& a = v.acc_world_m_s2;
     f.max_alt_m = std::max(f.max_alt_m, v.state.pos_world_m.z());
-    f.max_route_deviation_m =
-        std::max(f.max_route_deviation_m, distance_to_route(v.state.pos_world_m, wps));
+    const double dev_m = distance_to_route(v.state.pos_world_m, wps);
+    f.max_route_deviation_m = std::max(f.max_route_deviation_m, dev_m);
+    if (distance_to_corner(v.state.pos_world_m, wps) > kCornerRadius_m)
+      f.max_route_deviation_outside_corners_m =
+          std::max(f.max_route_deviation_outside_corners_m, dev_m);
     f.peak_acc_m_s2 = std::max(f.peak_acc_m_s2, a.norm());
     f.peak_acc_z_m_s2 = std::max(f.peak_acc_z_m_s2, std::abs(a.z()));
     sum_az2 += a.z() * a.z();
@@ -103,53 +118,62 @@ Flight fly(const std::string& scenario_file) {
   f.summary = simulation.run();
   f.rms_acc_z_m_s2 = n ? std::sqrt(sum_az2 / static_cast<double>(n)) : 0.0;
   std::printf(
-      "%-28s completed %d  t %.2f s  final err %.3f m  cross-track %.3f m  route dev %.3f m  alt "
-      "overshoot "
-      "%.3f m  peak |a| %.3f (z %.3f) m/s^2  peak |j| %.2f (z %.2f) m/s^3  rms a_z %.3f "
+      "%-28s completed %d  t %.2f s  final err %.3f m  cross-track %.3f m  route dev %.3f m "
+      "(outside corners %.3f m)  alt overshoot %.3f m  peak |a| %.3f (z %.3f) m/s^2  peak |j| %.2f (z %.2f) m/s^3  rms a_z %.3f "
       "m/s^2  saturation steps %lld\n",
       scenario_file.c_str(), f.summary.completed ? 1 : 0, f.summary.duration_s,
       f.summary.final_position_error_m, f.summary.max_cross_track_m, f.max_route_deviation_m,
-      f.summary.max_altitude_overshoot_m, f.peak_acc_m_s2, f.peak_acc_z_m_s2, f.peak_jerk_m_s3,
+      f.max_route_deviation_outside_corners_m, f.summary.max_altitude_overshoot_m, f.peak_acc_m_s2, f.peak_acc_z_m_s2, f.peak_jerk_m_s3,
       f.peak_jerk_z_m_s3, f.rms_acc_z_m_s2, f.summary.saturation_steps);
   for (const auto& p : f.summary.phases)
     std::printf("    phase %-22s %7.2f .. %7.2f s\n", p.name.c_str(), p.t_start_s, p.t_end_s);
   return f;
 }
 
-// Bounds (stated in docs/controllers.md): the route's switch threshold for the final position;
-// the engine's cross-track (distance from the ACTIVE segment's line) is bounded by the switch
-// radius, since the vehicle is up to 0.3 m from the next segment when it switches at a corner;
-// the distance from the route itself (any segment) stays below `max_deviation_m` (0.10 m for
-// jerk_limited, whose reference turns corners at rest; the switch radius for pid_lookahead,
-// which cuts corners inside it); altitude overshoot below 0.05 m (the paper: "negligible"
-// deviation and "no overshoot").
-// KNOWN SHORTFALL (docs/controllers.md): with its tuned gains pid_lookahead cuts the corners by
-// up to 0.39 m and the Dodecarotor overshoots 0.39 m at the top of the climb, so its bounds are
-// 0.5 m, not the 0.10 / 0.05 m that jerk_limited meets.
-void expect_route_flown(const Flight& f, double max_deviation_m, double max_overshoot_m) {
+// Bounds (stated in docs/controllers.md, a margin above the measured figures): the route's switch
+// threshold for the final position; the engine's cross-track (distance from the ACTIVE segment's
+// line) is bounded by the switch radius, since the vehicle is up to 0.3 m from the next segment
+// when it switches at a corner; the distance from the route itself (any segment) below
+// `max_deviation_m`, and below `max_deviation_outside_corners_m` away from the corners; altitude
+// overshoot below `max_overshoot_m` (the paper: "negligible" deviation and "no overshoot"); the
+// flight time (summary duration, which includes the 2 s settle) in [t_min_s, t_max_s] and no
+// saturated mixer step.
+struct Bounds {
+  double max_deviation_m, max_deviation_outside_corners_m, max_overshoot_m, t_min_s, t_max_s;
+};
+// pid_lookahead (measured: route dev 0.106 / 0.075 m, outside corners 0.054 / 0.071 m, overshoot
+// 0.000 m, 26.6 / 26.5 s incl. settle, Octorotor / Dodecarotor).
+constexpr Bounds kPidBounds{0.12, 0.08, 0.02, 20.0, 30.0};
+// jerk_limited (measured: 0.003 / 0.079 m, overshoot 0.000 m, 31.5 s incl. settle).
+constexpr Bounds kJerkBounds{0.10, 0.10, 0.02, 25.0, 33.0};
+
+void expect_route_flown(const Flight& f, const Bounds& b) {
   EXPECT_TRUE(f.summary.completed);
   EXPECT_LT(f.summary.final_position_error_m, 0.3);
-  EXPECT_LE(f.summary.max_cross_track_m, std::max(0.3 + 0.02, max_deviation_m));
-  EXPECT_LT(f.max_route_deviation_m, max_deviation_m);
-  EXPECT_LT(f.summary.max_altitude_overshoot_m, max_overshoot_m);
-  EXPECT_LT(f.summary.duration_s, 80.0);
+  EXPECT_LE(f.summary.max_cross_track_m, 0.3 + 0.02);
+  EXPECT_LT(f.max_route_deviation_m, b.max_deviation_m);
+  EXPECT_LT(f.max_route_deviation_outside_corners_m, b.max_deviation_outside_corners_m);
+  EXPECT_LT(f.summary.max_altitude_overshoot_m, b.max_overshoot_m);
+  EXPECT_GT(f.summary.duration_s, b.t_min_s);
+  EXPECT_LT(f.summary.duration_s, b.t_max_s);
+  EXPECT_EQ(f.summary.saturation_steps, 0);
 }
 
 }  // namespace
 
 TEST(RouteTracking, OctorotorPidLookahead) {
-  expect_route_flown(fly("octorotor_route.yaml"), 0.5, 0.5);
+  expect_route_flown(fly("octorotor_route.yaml"), kPidBounds);
 }
 TEST(RouteTracking, OctorotorJerkLimited) {
-  expect_route_flown(fly("octorotor_route_jerk.yaml"), 0.10, 0.05);
+  expect_route_flown(fly("octorotor_route_jerk.yaml"), kJerkBounds);
 }
 TEST(RouteTracking, DodecarotorPidLookahead) {
-  expect_route_flown(fly("dodecarotor_route.yaml"), 0.5, 0.5);
+  expect_route_flown(fly("dodecarotor_route.yaml"), kPidBounds);
 }
 TEST(RouteTracking, DodecarotorJerkLimitedIsSmootherThanPid) {
   const Flight pid = fly("dodecarotor_route.yaml");
   const Flight jerk = fly("dodecarotor_route_jerk.yaml");
-  expect_route_flown(jerk, 0.10, 0.05);
+  expect_route_flown(jerk, kJerkBounds);
   EXPECT_LT(jerk.peak_jerk_z_m_s3, pid.peak_jerk_z_m_s3);
   EXPECT_LT(jerk.peak_jerk_m_s3, pid.peak_jerk_m_s3);
   EXPECT_LT(jerk.peak_acc_z_m_s2, pid.peak_acc_z_m_s2);

@@ -99,4 +99,4 @@ rotors:
   - {name: rotor_12, position_m: [3.74767, -3.74767, 0.5], axis: [0, 0, 1], spin: ccw}
 controller_defaults:
   jerk_limited: {kd_rate: [5.90595, 5.90595, 0.0503409], kd_vel_xy: 0.77668, kd_vel_z: 2.04711, ki_rate: [100.487, 100.487, 2013.64], ki_vel_xy: 0.0610036, ki_vel_z: 1.56779, kp_att: [6.19426, 6.12753, 2], kp_pos_xy: 0.187313, kp_pos_z: 1.67084, kp_rate: [127.723, 127.723, 128.873], kp_vel_xy: 1.14122, kp_vel_z: 20.2684}
-  pid_lookahead: {kd_rate: [5.90595, 5.90595, 0], kd_vel_xy: 0.776841, kd_vel_z: 6.37013, ki_rate: [100.487, 100.487, 0.5], ki_vel_xy: 0.060991, ki_vel_z: 99.42, kp_att: [6.19426, 6.12753, 2], kp_pos_xy: 0.187313, kp_pos_z: 5.06392, kp_rate: [127.723, 127.723, 8], kp_vel_xy: 1.14122, kp_vel_z: 131.941}
+  pid_lookahead: {kd_rate: [5.90595, 5.90595, 0], kd_vel_xy: 0.3, kd_vel_z: 2.04711, ki_rate: [100.487, 100.487, 0.5], ki_vel_xy: 0.4, ki_vel_z: 1.56779, kp_att: [6.19426, 6.12753, 2], kp_pos_xy: 1.0, kp_pos_z: 1.67084, kp_rate: [127.723, 127.723, 8], kp_vel_xy: 5.0, kp_vel_z: 20.2684, lookahead_m: 3.0, a_max_xy_m_s2: 2.0, a_max_up_m_s2: 2.0, a_max_down_m_s2: 2.0, alpha_max_rad_s2: [4, 4, 2]}

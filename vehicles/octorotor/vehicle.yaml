@@ -89,5 +89,5 @@ rotors:
      blade_meshes: [{file: meshes/blades_cw.obj, format: obj, scale: 1.0, closed: true}]}
   - {name: rotor_8, position_m: [1.34987, -1.34987, 0.565], axis: [0, 0, 1], spin: ccw, coaxial_partner: rotor_7}
 controller_defaults:
-  pid_lookahead: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 0.800354, kd_vel_z: 0, ki_rate: [130.231, 128.239, 0.5], ki_vel_xy: 0.0912976, ki_vel_z: 0.025, kp_att: [7.4451, 7.2706, 2], kp_pos_xy: 0.28454, kp_pos_z: 0.678271, kp_rate: [130.52, 129.114, 8], kp_vel_xy: 1.41723, kp_vel_z: 2}
+  pid_lookahead: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 1.49699, kd_vel_z: 1.81193, ki_rate: [130.231, 128.239, 0.5], ki_vel_xy: 0.425992, ki_vel_z: 2.19968, kp_att: [7.4451, 7.2706, 2], kp_pos_xy: 1.0, kp_pos_z: 1.70742, kp_rate: [130.52, 129.114, 8], kp_vel_xy: 12.777, kp_vel_z: 22.5868, lookahead_m: 3.0, a_max_xy_m_s2: 2.0, a_max_up_m_s2: 2.0, a_max_down_m_s2: 2.0}
   jerk_limited: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 1.49699, kd_vel_z: 1.81193, ki_rate: [130.231, 128.239, 0.5], ki_vel_xy: 0.425992, ki_vel_z: 2.19968, kp_att: [7.4451, 7.2706, 2], kp_pos_xy: 1.51566, kp_pos_z: 1.70742, kp_rate: [130.52, 129.114, 8], kp_vel_xy: 12.777, kp_vel_z: 22.5868}

@@ -78,5 +78,7 @@ body:
   skids: {y_m: 0.55, z_m: -0.95, length_m: 2.0, radius_m: 0.05}
   resolution: {fuselage_azimuth: 48, fuselage_polar: 24, tube_around: 16, tube_cap_rings: 4}
 controller_defaults:
-  pid_lookahead: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 0.800354, kd_vel_z: 0, ki_rate: [130.231, 128.239, 0.5], ki_vel_xy: 0.0912976, ki_vel_z: 0.025, kp_att: [7.4451, 7.2706, 2], kp_pos_xy: 0.28454, kp_pos_z: 0.678271, kp_rate: [130.52, 129.114, 8], kp_vel_xy: 1.41723, kp_vel_z: 2}
+  # pid_lookahead: the tuned cascade gains shared with jerk_limited (evtolsim tune); outer-loop
+  # limits and look-ahead chosen on the route (docs/controllers.md "Route refinement").
+  pid_lookahead: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 1.49699, kd_vel_z: 1.81193, ki_rate: [130.231, 128.239, 0.5], ki_vel_xy: 0.425992, ki_vel_z: 2.19968, kp_att: [7.4451, 7.2706, 2], kp_pos_xy: 1.0, kp_pos_z: 1.70742, kp_rate: [130.52, 129.114, 8], kp_vel_xy: 12.777, kp_vel_z: 22.5868, lookahead_m: 3.0, a_max_xy_m_s2: 2.0, a_max_up_m_s2: 2.0, a_max_down_m_s2: 2.0}
   jerk_limited: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 1.49699, kd_vel_z: 1.81193, ki_rate: [130.231, 128.239, 0.5], ki_vel_xy: 0.425992, ki_vel_z: 2.19968, kp_att: [7.4451, 7.2706, 2], kp_pos_xy: 1.51566, kp_pos_z: 1.70742, kp_rate: [130.52, 129.114, 8], kp_vel_xy: 12.777, kp_vel_z: 22.5868}
