@@ -119,12 +119,14 @@ Flight fly(const std::string& scenario_file) {
   f.rms_acc_z_m_s2 = n ? std::sqrt(sum_az2 / static_cast<double>(n)) : 0.0;
   std::printf(
       "%-28s completed %d  t %.2f s  final err %.3f m  cross-track %.3f m  route dev %.3f m "
-      "(outside corners %.3f m)  alt overshoot %.3f m  peak |a| %.3f (z %.3f) m/s^2  peak |j| %.2f (z %.2f) m/s^3  rms a_z %.3f "
+      "(outside corners %.3f m)  alt overshoot %.3f m  peak |a| %.3f (z %.3f) m/s^2  peak |j| %.2f "
+      "(z %.2f) m/s^3  rms a_z %.3f "
       "m/s^2  saturation steps %lld\n",
       scenario_file.c_str(), f.summary.completed ? 1 : 0, f.summary.duration_s,
       f.summary.final_position_error_m, f.summary.max_cross_track_m, f.max_route_deviation_m,
-      f.max_route_deviation_outside_corners_m, f.summary.max_altitude_overshoot_m, f.peak_acc_m_s2, f.peak_acc_z_m_s2, f.peak_jerk_m_s3,
-      f.peak_jerk_z_m_s3, f.rms_acc_z_m_s2, f.summary.saturation_steps);
+      f.max_route_deviation_outside_corners_m, f.summary.max_altitude_overshoot_m, f.peak_acc_m_s2,
+      f.peak_acc_z_m_s2, f.peak_jerk_m_s3, f.peak_jerk_z_m_s3, f.rms_acc_z_m_s2,
+      f.summary.saturation_steps);
   for (const auto& p : f.summary.phases)
     std::printf("    phase %-22s %7.2f .. %7.2f s\n", p.name.c_str(), p.t_start_s, p.t_end_s);
   return f;
