@@ -9,7 +9,7 @@
 //     that share a template get copies of that grid moved by their hub position and axis;
 //   * one model for the body domain: the outer box minus the body minus every rotor cylinder.
 // Because the two sides of each rotor cylinder are different Gmsh entities in different models
-// (and the body side's arcs start 45 degrees away from the rotor side's), the interface appears
+// (and the body side's arcs start 0.3 rad away from the rotor side's), the interface appears
 // twice, with independent, non-matching triangulations of the same cylinder: the sliding pair
 // sliding_<rotor>_rotor / sliding_<rotor>_body. The domains are then written as one .msh 4.1.
 // Exit codes: 0 ok, 2 bad job file, 3 Gmsh failed (the message names the domain).
@@ -145,10 +145,17 @@ std::vector<int> geo_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
 
 /// Distance-to-surfaces + Threshold size field: h_min on the surfaces, growing linearly with slope
 /// (growth - 1) -- a geometric growth h_{k+1} = growth * h_k between neighbouring cells -- to h_max.
-int threshold_field(const std::vector<int>& surfaces, double h_min, double h_max, double growth) {
+/// `sampling` is Gmsh 4.8's NumPointsPerCurve: the point cloud the distance is computed to. Gmsh
+/// samples every triangle of a discrete (STL) surface with ~sampling^2 / 2 points, so a body of
+/// 36 k STL triangles at the default 20 made a 7.6 M point cloud and the dodecarotor's body
+/// domain never got past the size field (minutes, > 3 GB, then exit 1). Discrete surfaces use a
+/// low sampling (their STL triangles are already finer than h_min); analytic ones the default.
+int threshold_field(const std::vector<int>& surfaces, double h_min, double h_max, double growth,
+                    int sampling = 20) {
   namespace f = gmsh::model::mesh::field;
   const int d = f::add("Distance");
   f::setNumbers(d, "SurfacesList", std::vector<double>(surfaces.begin(), surfaces.end()));
+  f::setNumber(d, "NumPointsPerCurve", sampling);
   const int t = f::add("Threshold");
   f::setNumber(t, "InField", d);
   f::setNumber(t, "SizeMin", h_min);
@@ -239,7 +246,8 @@ DomainMesh mesh_rotor_template(const json& job, const json& tpl) {
   gmsh::model::geo::addVolume(loops);
   gmsh::model::geo::synchronize();
   const double h_blade = tpl.at("h_blade_m"), h_iface = tpl.at("h_interface_m");
-  const int fld = threshold_field(blade_surfaces, h_blade, h_iface, job.at("growth"));
+  const int fld = threshold_field(blade_surfaces, h_blade, h_iface, job.at("growth"),
+                                  job.value("discrete_sampling", 3));
   gmsh::model::mesh::field::setAsBackgroundMesh(fld);
   gmsh::option::setNumber("Mesh.MeshSizeMax", h_iface);
   gmsh::model::mesh::generate(3);
@@ -256,6 +264,11 @@ Eigen::Matrix3d rot_of(const json& r) {
   return m;
 }
 
+/// Where the body side's arcs start. Not a rational fraction of a quarter turn: with the former
+/// 45 degrees, an even number of equal segments per quarter arc put every circle node of the two
+/// sides at the same place (the sides were then not "non-matching" along their rims).
+constexpr double kBodySideArcStart_rad = 0.3;
+
 DomainMesh mesh_body_domain(const json& job) {
   const auto t0 = Clock::now();
   gmsh::model::add("body_domain");
@@ -271,15 +284,13 @@ DomainMesh mesh_body_domain(const json& job) {
     body_surfaces.insert(body_surfaces.end(), s.begin(), s.end());
   }
   std::map<std::string, std::vector<int>> groups;
-  std::vector<int> all_cyl;
   const auto& templates = job.at("rotor_templates");
   for (const auto& r : job.at("rotors")) {
     const auto& tpl = templates.at(r.at("template").get<int>());
     const auto cyl = geo_cylinder(vec3(r.at("hub_m")), rot_of(r), tpl.at("radius_m"),
-                                  tpl.at("half_height_m"), M_PI / 4.0);
+                                  tpl.at("half_height_m"), kBodySideArcStart_rad);
     loops.push_back(gmsh::model::geo::addSurfaceLoop(cyl));
     groups["sliding_" + r.at("name").get<std::string>() + "_body"] = cyl;
-    all_cyl.insert(all_cyl.end(), cyl.begin(), cyl.end());
   }
   gmsh::model::geo::addVolume(loops);
   gmsh::model::geo::synchronize();
@@ -290,11 +301,34 @@ DomainMesh mesh_body_domain(const json& job) {
   const double growth = job.at("growth"), h_far = job.at("box").at("h_far_m");
   std::vector<double> parts;
   if (!body_surfaces.empty())
-    parts.push_back(threshold_field(body_surfaces, body.at("h_wall_m"), h_far, growth));
-  if (!all_cyl.empty()) {
-    double h_iface = h_far;
-    for (const auto& t : templates) h_iface = std::min(h_iface, t.at("h_interface_m").get<double>());
-    parts.push_back(threshold_field(all_cyl, h_iface, h_far, growth));
+    parts.push_back(threshold_field(body_surfaces, body.at("h_wall_m"), h_far, growth,
+                                    job.value("discrete_sampling", 3)));
+  // Interface refinement around each rotor cylinder, analytic: nested Cylinder fields (band k
+  // reaches d_k = h_iface (1.5^k - 1) / (growth - 1) beyond the cylinder and has the size
+  // h_iface 1.5^(k-1) of its inner edge, so the size never exceeds h_iface + (growth - 1) d).
+  // A Distance field on these geo surfaces made Gmsh 4.8 sample them into a point cloud of
+  // millions of points (> 2.5 GB and minutes for the 12 dodecarotor cylinders).
+  for (const auto& r : job.at("rotors")) {
+    const auto& tpl = templates.at(r.at("template").get<int>());
+    const double R = tpl.at("radius_m"), hh = tpl.at("half_height_m");
+    const double h_iface = tpl.at("h_interface_m");
+    const Eigen::Vector3d a = rot_of(r).col(2), c = vec3(r.at("hub_m"));
+    double h_band = h_iface;
+    for (int k = 1; h_band < h_far && k < 40; ++k) {
+      const double d = h_iface * (std::pow(1.5, k) - 1.0) / std::max(growth - 1.0, 1e-3);
+      const int cf = f::add("Cylinder");
+      f::setNumber(cf, "Radius", R + d);
+      f::setNumber(cf, "VIn", h_band);
+      f::setNumber(cf, "VOut", h_far);
+      f::setNumber(cf, "XCenter", c.x());
+      f::setNumber(cf, "YCenter", c.y());
+      f::setNumber(cf, "ZCenter", c.z());
+      f::setNumber(cf, "XAxis", (hh + d) * a.x());
+      f::setNumber(cf, "YAxis", (hh + d) * a.y());
+      f::setNumber(cf, "ZAxis", (hh + d) * a.z());
+      parts.push_back(cf);
+      h_band *= 1.5;
+    }
   }
   // Wake refinement: a cylinder of size h_wake below each disk (thrust along +axis pushes air
   // along -axis), centred wake_length/2 + half_height below the hub.
@@ -438,6 +472,9 @@ int run(const std::string& job_path) {
     return 3;
   } catch (const std::exception& e) {
     std::cerr << "evtolsim-mesh: error: " << stage << ": " << e.what() << "\n";
+    return 3;
+  } catch (...) {
+    std::cerr << "evtolsim-mesh: error: " << stage << ": Gmsh threw an unknown exception\n";
     return 3;
   }
   report["wall_time_s"] = seconds_since(t_start);

@@ -7,11 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <cstdlib>  // mkdtemp (POSIX)
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <stdexcept>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "evtol/core/error.hpp"
@@ -82,9 +84,19 @@ int main(int argc, char** argv) {
   try {
     const Cut cut = parse_plane(plane);
     const auto mesh = evtol::mesh::read_msh(grid);
-    const fs::path dir = fs::path(out).parent_path().empty() ? fs::path(".") : fs::path(out).parent_path();
-    const fs::path stem = dir / (fs::path(out).stem().string() + "_data");
-    fs::create_directories(stem);
+    // Scratch data and script go to a private temporary folder, removed on every way out (they
+    // used to be left as <png>_data/ next to the picture).
+    std::string tmpl = (fs::temp_directory_path() / "evtol-render-grid-XXXXXX").string();
+    if (::mkdtemp(tmpl.data()) == nullptr)
+      throw std::runtime_error("cannot create a temporary folder in " + fs::temp_directory_path().string());
+    const fs::path stem = tmpl;
+    struct RemoveAll {
+      fs::path p;
+      ~RemoveAll() {
+        std::error_code ec;
+        fs::remove_all(p, ec);
+      }
+    } scratch{stem};
     std::map<int, std::ofstream> zone_files;
     auto node = [&](int i) {
       return Eigen::Vector3d(mesh.node_xyz[3 * i], mesh.node_xyz[3 * i + 1], mesh.node_xyz[3 * i + 2]);
