@@ -129,6 +129,9 @@ class EulerSolver {
   [[nodiscard]] const std::vector<double>& ghost_points() const { return ghost_x_; }
   /// Limiter values (5 per cell) of the last residual evaluation.
   [[nodiscard]] const std::vector<double>& limiter_values() const { return psi_; }
+  /// Face fluxes F S (5 per face, out of the owner) of the last residual evaluation. On a slip
+  /// wall the momentum part is p_w S: the wall pressure the scheme actually applies.
+  [[nodiscard]] const std::vector<double>& face_fluxes() const { return flux_; }
   /// Computes least-squares gradients of an arbitrary cell field w (5 per cell) with boundary
   /// values wb (5 per boundary face, located at ghost_points()) into grad (15 per cell).
   void least_squares_gradient(const double* w, const double* wb, double* grad) const;
