@@ -405,6 +405,10 @@ void write_grid(const std::vector<DomainMesh>& domains, const std::string& path,
   gmsh::write(path);
 }
 
+/// One line per stage on stderr, always: Gmsh's HXT mesher calls exit(1) on cases it does not
+/// handle ("Duplicated triangle ... FIX IT"), past every catch; the last line then names the domain.
+void announce(const std::string& stage) { std::cerr << "evtolsim-mesh: meshing " << stage << std::endl; }
+
 int run(const std::string& job_path) {
   const auto t_start = Clock::now();
   json job;
@@ -433,6 +437,7 @@ int run(const std::string& job_path) {
     std::vector<DomainMesh> templates;
     for (const auto& tpl : job.at("rotor_templates")) {
       stage = "rotor sub-domain of " + tpl.at("rotors_label").get<std::string>();
+      announce(stage);
       templates.push_back(mesh_rotor_template(job, tpl));
       report["templates"].push_back({{"rotors", tpl.at("rotors_label")},
                                      {"tets", templates.back().tets.size() / 4},
@@ -459,6 +464,7 @@ int run(const std::string& job_path) {
       domains.push_back(std::move(dm));
     }
     stage = "body domain (outer box, body surfaces, rotor cylinders)";
+    announce(stage);
     domains.insert(domains.begin(), mesh_body_domain(job));
     report["domains"] = json::object();
     for (const auto& d : domains)

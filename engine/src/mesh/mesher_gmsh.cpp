@@ -169,6 +169,11 @@ MesherOutput GmshSubprocessMesher::mesh(const PreparedVehicle& v, const MeshingP
         "meshing {} failed (evtolsim-mesh exit status {}). {}\nMesher output ({}):\n{}", v.name, rc,
         rc == 3 ? "Gmsh could not mesh one domain; this usually means a surface that intersects "
                   "itself or another surface, or a spacing far larger than a blade's thickness."
+        : rc == 1 ? "Gmsh's HXT volume mesher aborted the process (it exits with status 1 on cases it does "
+                    "not handle, such as 'Duplicated triangle'); the last 'evtolsim-mesh: meshing' line "
+                    "below names the domain. This usually means surfaces of that domain that touch or "
+                    "nearly touch at the chosen spacing: lower h_body_m / h_blade_m in the vehicle's "
+                    "`meshing:` block or move the parts apart."
                 : "",
         log_path.string(), text));
   }
