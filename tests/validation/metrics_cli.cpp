@@ -19,7 +19,11 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-const fs::path kOut = fs::path(EVTOL_BINARY_DIR) / "test_out" / "metrics_cli";
+// Each test gets its own folder: CTest runs every test case as its own process, in parallel.
+fs::path test_root() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return fs::path(EVTOL_BINARY_DIR) / "test_out" / "metrics_cli" / info->name();
+}
 const fs::path kVehicle = fs::path(EVTOL_TEST_DATA_DIR) / "metrics" / "quad.yaml";
 
 struct Result {
@@ -47,19 +51,21 @@ std::string cli() {
 
 class MetricsCli : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    fs::remove_all(kOut);
+  void SetUp() override {
+    root_ = test_root();
+    fs::remove_all(root_);
     evtol::metrics::testing::SyntheticOptions o;
-    evtol::metrics::testing::write_csv(evtol::metrics::testing::synthetic_flight(o), kOut / "a" / "timeseries.csv");
+    evtol::metrics::testing::write_csv(evtol::metrics::testing::synthetic_flight(o), root_ / "a" / "timeseries.csv");
     o.vib_amp_m_s2 = 0.5;  // a rougher second "vehicle": vertical 4 Hz vibration
     o.torque_factor = 1.6;
-    evtol::metrics::testing::write_csv(evtol::metrics::testing::synthetic_flight(o), kOut / "b" / "timeseries.csv");
+    evtol::metrics::testing::write_csv(evtol::metrics::testing::synthetic_flight(o), root_ / "b" / "timeseries.csv");
   }
+  fs::path root_;
   static std::string plugin_path() { return std::string(" --plugin-path '") + EVTOL_PLUGIN_DIR + "'"; }
 };
 
 TEST_F(MetricsCli, WritesMetricsJsonReportAndPlots) {
-  const fs::path out = kOut / "a";
+  const fs::path out = root_ / "a";
   const auto r = sh(cli() + " metrics '" + (out / "timeseries.csv").string() + "' --vehicle '" +
                     kVehicle.string() + "' --out '" + out.string() + "'" + plugin_path());
   ASSERT_EQ(r.status, 0) << r.output;
@@ -94,14 +100,14 @@ TEST_F(MetricsCli, WritesMetricsJsonReportAndPlots) {
 
 TEST_F(MetricsCli, CompareWritesSideBySideTablesAndOverlays) {
   for (const char* d : {"a", "b"}) {
-    const fs::path out = kOut / d;
+    const fs::path out = root_ / d;
     if (fs::exists(out / "metrics.json")) continue;
     const auto r = sh(cli() + " metrics '" + (out / "timeseries.csv").string() + "' --vehicle '" +
                       kVehicle.string() + "' --out '" + out.string() + "'" + plugin_path());
     ASSERT_EQ(r.status, 0) << r.output;
   }
-  const fs::path out = kOut / "compare";
-  const auto r = sh(cli() + " compare '" + (kOut / "a").string() + "' '" + (kOut / "b").string() +
+  const fs::path out = root_ / "compare";
+  const auto r = sh(cli() + " compare '" + (root_ / "a").string() + "' '" + (root_ / "b").string() +
                     "' --out '" + out.string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string md = slurp(out / "report.md");
@@ -122,7 +128,7 @@ TEST_F(MetricsCli, CompareWritesSideBySideTablesAndOverlays) {
 TEST_F(MetricsCli, ExternalLogWithColumnMappingAndOnePhase) {
   // A log from "another simulator": other column names, no phase column, only what
   // smoothness needs.
-  const fs::path csv = kOut / "ext" / "log.csv";
+  const fs::path csv = root_ / "ext" / "log.csv";
   fs::create_directories(csv.parent_path());
   {
     std::ofstream o(csv);
@@ -132,9 +138,9 @@ TEST_F(MetricsCli, ExternalLogWithColumnMappingAndOnePhase) {
   }
   const auto r = sh(cli() + " metrics '" + csv.string() +
                     "' --metrics smoothness --columns t=time_s,fx_body=acc_fwd,fy_body=acc_left,"
-                    "fz_body=acc_up --out '" + (kOut / "ext").string() + "'" + plugin_path());
+                    "fz_body=acc_up --out '" + (root_ / "ext").string() + "'" + plugin_path());
   ASSERT_EQ(r.status, 0) << r.output;
-  const auto j = nlohmann::json::parse(slurp(kOut / "ext" / "metrics.json"));
+  const auto j = nlohmann::json::parse(slurp(root_ / "ext" / "metrics.json"));
   EXPECT_EQ(j["phases"].size(), 1u);
   EXPECT_GT(j["smoothness"]["overall"]["a_wx"].get<double>(), 0.05);
   EXPECT_FALSE(j.contains("efficiency"));
@@ -142,16 +148,16 @@ TEST_F(MetricsCli, ExternalLogWithColumnMappingAndOnePhase) {
 
 TEST_F(MetricsCli, BadInputExitsTwoWithLocation) {
   const auto r = sh(cli() + " metrics '" + (fs::path(EVTOL_TEST_DATA_DIR) / "metrics" / "nan_value.csv").string() +
-                    "' --out '" + (kOut / "bad").string() + "'" + plugin_path());
+                    "' --out '" + (root_ / "bad").string() + "'" + plugin_path());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_THAT(r.output, HasSubstr("nan_value.csv:4:8"));
   EXPECT_THAT(r.output, HasSubstr("column 'vx', row 3"));
-  const auto r2 = sh(cli() + " metrics '" + (kOut / "a" / "timeseries.csv").string() +
-                     "' --metrics smoothnes --out '" + (kOut / "bad").string() + "'" + plugin_path());
+  const auto r2 = sh(cli() + " metrics '" + (root_ / "a" / "timeseries.csv").string() +
+                     "' --metrics smoothnes --out '" + (root_ / "bad").string() + "'" + plugin_path());
   EXPECT_EQ(r2.status, 2) << r2.output;
   EXPECT_THAT(r2.output, HasSubstr("smoothness"));  // did-you-mean
-  const auto r3 = sh(cli() + " metrics '" + (kOut / "a" / "timeseries.csv").string() +
-                     "' --metrics smoothness --set smoothness.k_q=1 --out '" + (kOut / "bad").string() + "'" +
+  const auto r3 = sh(cli() + " metrics '" + (root_ / "a" / "timeseries.csv").string() +
+                     "' --metrics smoothness --set smoothness.k_q=1 --out '" + (root_ / "bad").string() + "'" +
                      plugin_path());
   EXPECT_EQ(r3.status, 2) << r3.output;
   EXPECT_THAT(r3.output, HasSubstr("k_q"));
