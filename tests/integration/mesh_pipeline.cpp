@@ -10,7 +10,10 @@
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 #include <set>
+#include <string>
+#include <system_error>
 
 #include "evtol/core/io.hpp"
 #include "evtol/flow/solver.hpp"
@@ -36,7 +39,9 @@ int run_cli(const std::string& args, const fs::path& log) {
 class MeshPipeline : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(testing_mesh::test_dir("pipeline"));
+    // One folder per process: ctest runs each test of this file as its own process, possibly in
+    // parallel, and each one meshes (~3 s) into its own folder, removed at the end.
+    dir_ = new fs::path(testing_mesh::test_dir("pipeline_" + std::to_string(::getpid())));
     testing_mesh::TestVehicleSpec s;
     s.rotors = {{"rotor_1", {-0.55, 0.0, 0.30}}, {"rotor_2", {0.55, 0.0, 0.30}, {0.2, 0.0, 1.0}}};
     vehicle_ = new fs::path(testing_mesh::write_test_vehicle(*dir_ / "vehicle", s));
@@ -46,6 +51,8 @@ class MeshPipeline : public ::testing::Test {
     first_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   static void TearDownTestSuite() {
+    std::error_code ec;
+    if (!::testing::UnitTest::GetInstance()->Failed()) fs::remove_all(*dir_, ec);  // keep on failure
     delete dir_;
     delete vehicle_;
   }
@@ -64,6 +71,7 @@ double MeshPipeline::first_s_ = 0.0;
 
 TEST_F(MeshPipeline, WritesGridAndReport) {
   ASSERT_EQ(rc_, 0) << log_text();
+  RecordProperty("mesh_wall_s", std::to_string(first_s_));  // ~3 s on 2 cores
   for (const char* f : {"grid.msh", "grid.vtu", "boundaries.vtu", "mesh_report.json"})
     EXPECT_TRUE(fs::exists(*dir_ / "grid" / f)) << f;
   const json r = report();
@@ -202,7 +210,7 @@ TEST_F(MeshPipeline, FreeStreamIsPreserved) {
 TEST_F(MeshPipeline, BrokenInputIsRefusedByTheCli) {
   testing_mesh::TestVehicleSpec s;
   s.rotors = {{"rotor_1", {-0.3, 0.0, 0.4}}, {"rotor_2", {0.5, 0.0, 0.4}}};
-  const fs::path d = testing_mesh::test_dir("pipeline_bad");
+  const fs::path d = testing_mesh::test_dir("pipeline_bad_" + std::to_string(::getpid()));
   const fs::path v = testing_mesh::write_test_vehicle(d / "vehicle", s);
   const int rc = run_cli("mesh " + v.string() + " --out " + (d / "grid").string(), d / "log");
   EXPECT_EQ(rc, 2);
@@ -210,6 +218,8 @@ TEST_F(MeshPipeline, BrokenInputIsRefusedByTheCli) {
   EXPECT_THAT(text, HasSubstr("vehicle.yaml:"));
   EXPECT_THAT(text, HasSubstr("the rotor sub-domains of 'rotor_1' and 'rotor_2' overlap"));
   EXPECT_FALSE(fs::exists(d / "grid" / "grid.msh"));
+  std::error_code ec;
+  if (!HasFailure()) fs::remove_all(d, ec);
 }
 
 }  // namespace
