@@ -52,11 +52,14 @@ struct DomainMesh {
   double seconds = 0.0;
 };
 
-Eigen::Vector3d vec3(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+Eigen::Vector3d vec3(const json& j) {
+  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
+}
 
 /// Merges closed STL surfaces, re-parametrises them (classifySurfaces + createGeometry, the
 /// recipe of DEPENDENCIES.md) and groups the resulting surfaces into connected closed shells.
-std::vector<std::vector<int>> import_shells(const std::vector<std::string>& files, double angle_deg) {
+std::vector<std::vector<int>> import_shells(const std::vector<std::string>& files,
+                                            double angle_deg) {
   if (files.empty()) return {};
   for (const auto& f : files) gmsh::merge(f);
   gmsh::model::mesh::classifySurfaces(angle_deg * M_PI / 180.0, true, true, M_PI);
@@ -112,7 +115,8 @@ std::vector<int> geo_cylinder(const Eigen::Vector3d& hub, const Eigen::Matrix3d&
   for (int k = 0; k < 4; ++k) line[k] = gmsh::model::geo::addLine(pts[0][k], pts[1][k]);
   std::vector<int> surf;
   for (int k = 0; k < 4; ++k) {
-    const int loop = gmsh::model::geo::addCurveLoop({arc[0][k], line[(k + 1) % 4], -arc[1][k], -line[k]});
+    const int loop =
+        gmsh::model::geo::addCurveLoop({arc[0][k], line[(k + 1) % 4], -arc[1][k], -line[k]});
     surf.push_back(gmsh::model::geo::addSurfaceFilling({loop}));
   }
   for (int s = 0; s < 2; ++s) {
@@ -132,7 +136,8 @@ std::vector<int> geo_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   auto edge = [&](int a, int b) {
     const auto key = std::minmax(a, b);
     auto it = lines.find(key);
-    if (it == lines.end()) it = lines.emplace(key, gmsh::model::geo::addLine(p[key.first], p[key.second])).first;
+    if (it == lines.end())
+      it = lines.emplace(key, gmsh::model::geo::addLine(p[key.first], p[key.second])).first;
     return a < b ? it->second : -it->second;
   };
   auto face = [&](int a, int b, int c, int d) {
@@ -144,10 +149,10 @@ std::vector<int> geo_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
 }
 
 /// Distance-to-surfaces + Threshold size field: h_min on the surfaces, growing linearly with slope
-/// (growth - 1) -- a geometric growth h_{k+1} = growth * h_k between neighbouring cells -- to h_max.
-/// `sampling` is Gmsh 4.8's NumPointsPerCurve: the point cloud the distance is computed to. Gmsh
-/// samples every triangle of a discrete (STL) surface with ~sampling^2 / 2 points, so a body of
-/// 36 k STL triangles at the default 20 made a 7.6 M point cloud and the dodecarotor's body
+/// (growth - 1) -- a geometric growth h_{k+1} = growth * h_k between neighbouring cells -- to
+/// h_max. `sampling` is Gmsh 4.8's NumPointsPerCurve: the point cloud the distance is computed to.
+/// Gmsh samples every triangle of a discrete (STL) surface with ~sampling^2 / 2 points, so a body
+/// of 36 k STL triangles at the default 20 made a 7.6 M point cloud and the dodecarotor's body
 /// domain never got past the size field (minutes, > 3 GB, then exit 1). Discrete surfaces use a
 /// low sampling (their STL triangles are already finer than h_min); analytic ones the default.
 int threshold_field(const std::vector<int>& surfaces, double h_min, double h_max, double growth,
@@ -166,7 +171,8 @@ int threshold_field(const std::vector<int>& surfaces, double h_min, double h_max
 }
 
 /// Meshes the current model in 3-D and extracts it, with `groups` naming surface entities.
-DomainMesh extract_current(const std::string& name, const std::map<std::string, std::vector<int>>& groups) {
+DomainMesh extract_current(const std::string& name,
+                           const std::map<std::string, std::vector<int>>& groups) {
   DomainMesh dm;
   dm.name = name;
   std::vector<std::size_t> node_tags;
@@ -194,8 +200,11 @@ DomainMesh extract_current(const std::string& name, const std::map<std::string, 
     std::size_t n[4];
     for (int k = 0; k < 4; ++k) n[k] = map_node(elem_nodes[4 * e + k]);
     // Positive orientation: (x1-x0).((x2-x0)x(x3-x0)) > 0, else swap two nodes.
-    auto P = [&](std::size_t i) { return Eigen::Vector3d(dm.xyz[3 * i], dm.xyz[3 * i + 1], dm.xyz[3 * i + 2]); };
-    if ((P(n[1]) - P(n[0])).dot((P(n[2]) - P(n[0])).cross(P(n[3]) - P(n[0]))) < 0) std::swap(n[2], n[3]);
+    auto P = [&](std::size_t i) {
+      return Eigen::Vector3d(dm.xyz[3 * i], dm.xyz[3 * i + 1], dm.xyz[3 * i + 2]);
+    };
+    if ((P(n[1]) - P(n[0])).dot((P(n[2]) - P(n[0])).cross(P(n[3]) - P(n[0]))) < 0)
+      std::swap(n[2], n[3]);
     dm.tets.insert(dm.tets.end(), {n[0], n[1], n[2], n[3]});
   }
   for (const auto& [group, surfaces] : groups) {
@@ -206,7 +215,8 @@ DomainMesh extract_current(const std::string& name, const std::map<std::string, 
       for (auto tag : en) {
         const std::size_t i = slot.at(tag);
         if (local[i] == static_cast<std::size_t>(-1))
-          throw MeshFailure(name + ": a triangle of " + group + " is not a face of any tetrahedron");
+          throw MeshFailure(name + ": a triangle of " + group +
+                            " is not a face of any tetrahedron");
         out.push_back(local[i]);
       }
     }
@@ -222,7 +232,7 @@ void set_common_options(const json& job) {
   gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
-  gmsh::option::setNumber("Mesh.Algorithm", 6);     // Frontal-Delaunay surfaces
+  gmsh::option::setNumber("Mesh.Algorithm", 6);  // Frontal-Delaunay surfaces
   gmsh::option::setNumber("Mesh.Algorithm3D", job.value("algorithm3d", 10));  // 10 = HXT
   gmsh::option::setNumber("Mesh.Optimize", 1);
   gmsh::option::setNumber("Mesh.RandomSeed", 1);
@@ -338,7 +348,8 @@ DomainMesh mesh_body_domain(const json& job) {
     const auto& tpl = templates.at(r.at("template").get<int>());
     const Eigen::Vector3d a = rot_of(r).col(2);
     const double half = 0.5 * w.at("length_m").get<double>();
-    const Eigen::Vector3d c = vec3(r.at("hub_m")) - (half + tpl.at("half_height_m").get<double>()) * a;
+    const Eigen::Vector3d c =
+        vec3(r.at("hub_m")) - (half + tpl.at("half_height_m").get<double>()) * a;
     const int cf = f::add("Cylinder");
     f::setNumber(cf, "Radius", w.at("radius_m"));
     f::setNumber(cf, "VIn", w.at("h_m"));
@@ -406,8 +417,11 @@ void write_grid(const std::vector<DomainMesh>& domains, const std::string& path,
 }
 
 /// One line per stage on stderr, always: Gmsh's HXT mesher calls exit(1) on cases it does not
-/// handle ("Duplicated triangle ... FIX IT"), past every catch; the last line then names the domain.
-void announce(const std::string& stage) { std::cerr << "evtolsim-mesh: meshing " << stage << std::endl; }
+/// handle ("Duplicated triangle ... FIX IT"), past every catch; the last line then names the
+/// domain.
+void announce(const std::string& stage) {
+  std::cerr << "evtolsim-mesh: meshing " << stage << std::endl;
+}
 
 int run(const std::string& job_path) {
   const auto t_start = Clock::now();
@@ -454,7 +468,8 @@ int run(const std::string& job_path) {
       const Eigen::Vector3d hub = vec3(r.at("hub_m"));
       dm.xyz.resize(src.xyz.size());
       for (std::size_t i = 0; i < src.xyz.size(); i += 3) {
-        const Eigen::Vector3d p = hub + rot * Eigen::Vector3d(src.xyz[i], src.xyz[i + 1], src.xyz[i + 2]);
+        const Eigen::Vector3d p =
+            hub + rot * Eigen::Vector3d(src.xyz[i], src.xyz[i + 1], src.xyz[i + 2]);
         dm.xyz[i] = p.x();
         dm.xyz[i + 1] = p.y();
         dm.xyz[i + 2] = p.z();
@@ -502,7 +517,8 @@ int run(const std::string& job_path) {
 
 int main(int argc, char** argv) {
   if (argc != 2 || std::string(argv[1]) == "--help") {
-    std::cerr << "usage: evtolsim-mesh JOB.json   (written by `evtolsim mesh`; see docs/grids.md)\n";
+    std::cerr
+        << "usage: evtolsim-mesh JOB.json   (written by `evtolsim mesh`; see docs/grids.md)\n";
     return argc == 2 ? 0 : 2;
   }
   return run(argv[1]);

@@ -5,12 +5,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 #include <set>
 #include <string>
 #include <system_error>
@@ -46,17 +46,21 @@ class MeshPipeline : public ::testing::Test {
     s.rotors = {{"rotor_1", {-0.55, 0.0, 0.30}}, {"rotor_2", {0.55, 0.0, 0.30}, {0.2, 0.0, 1.0}}};
     vehicle_ = new fs::path(testing_mesh::write_test_vehicle(*dir_ / "vehicle", s));
     const auto t0 = std::chrono::steady_clock::now();
-    rc_ = run_cli("mesh " + vehicle_->string() + " --level coarse --out " + (*dir_ / "grid").string(),
-                  *dir_ / "mesh.log");
+    rc_ =
+        run_cli("mesh " + vehicle_->string() + " --level coarse --out " + (*dir_ / "grid").string(),
+                *dir_ / "mesh.log");
     first_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   static void TearDownTestSuite() {
     std::error_code ec;
-    if (!::testing::UnitTest::GetInstance()->Failed()) fs::remove_all(*dir_, ec);  // keep on failure
+    if (!::testing::UnitTest::GetInstance()->Failed())
+      fs::remove_all(*dir_, ec);  // keep on failure
     delete dir_;
     delete vehicle_;
   }
-  static json report() { return json::parse(io::read_text_file(*dir_ / "grid" / "mesh_report.json")); }
+  static json report() {
+    return json::parse(io::read_text_file(*dir_ / "grid" / "mesh_report.json"));
+  }
   static std::string log_text() { return io::read_text_file(*dir_ / "mesh.log"); }
 
   static fs::path* dir_;
@@ -98,7 +102,8 @@ TEST_F(MeshPipeline, SubDomainVolumesSumToTheDomainVolume) {
   const json r = report();
   double sum = 0.0;
   for (const auto& [name, v] : r.at("volume_per_domain_m3").items()) sum += v.get<double>();
-  const double expected = r.at("farfield_volume_m3").get<double>() - r.at("body_volume_m3").get<double>() -
+  const double expected = r.at("farfield_volume_m3").get<double>() -
+                          r.at("body_volume_m3").get<double>() -
                           r.at("blade_volume_m3").get<double>();
   // The two sides of each cylinder are different inscribed polyhedra: they differ by at most the
   // lateral area times the larger chord sag.
@@ -110,7 +115,8 @@ TEST_F(MeshPipeline, SubDomainVolumesSumToTheDomainVolume) {
     tol += 2.0 * M_PI * R * 2.0 * hh * sag;
     // Each rotor sub-domain: the cylinder minus its blades, within its own facet error.
     const double v_rotor = r.at("volume_per_domain_m3").at(rd.at("domain").get<std::string>());
-    EXPECT_NEAR(v_rotor, M_PI * R * R * 2.0 * hh - 2 * 0.32 * 0.08 * 0.02, 2.0 * M_PI * R * 2.0 * hh * sag);
+    EXPECT_NEAR(v_rotor, M_PI * R * R * 2.0 * hh - 2 * 0.32 * 0.08 * 0.02,
+                2.0 * M_PI * R * 2.0 * hh * sag);
   }
   EXPECT_NEAR(sum, expected, tol);
   EXPECT_GT(tol, 0.0);
@@ -141,7 +147,8 @@ TEST_F(MeshPipeline, SlidingFacesLieOnTheirCylindersAndDoNotMatch) {
       for (int b = grid.boundary_tag_begin[t]; b < grid.boundary_tag_begin[t + 1]; ++b)
         for (int k = 0; k < 3; ++k) {
           const int v = grid.face_nodes[3 * (grid.n_interior_faces + b) + k];
-          nodes[side_i].insert({std::lround(grid.node_xyz[3 * v] * 1e7), std::lround(grid.node_xyz[3 * v + 1] * 1e7),
+          nodes[side_i].insert({std::lround(grid.node_xyz[3 * v] * 1e7),
+                                std::lround(grid.node_xyz[3 * v + 1] * 1e7),
                                 std::lround(grid.node_xyz[3 * v + 2] * 1e7)});
         }
       ++side_i;
@@ -174,9 +181,13 @@ TEST_F(MeshPipeline, SecondCallReusesTheCachedGrid) {
   fs::create_directories(copy);
   for (const char* f : {"vehicle.yaml", "body.stl", "blades.stl"})
     fs::copy_file(dir_->string() + "/vehicle/" + f, copy / f, fs::copy_options::overwrite_existing);
-  EXPECT_EQ(grid_hash(config::load_vehicle(copy / "vehicle.yaml"), resolve_meshing_params(v, "coarse")), res.hash);
+  EXPECT_EQ(
+      grid_hash(config::load_vehicle(copy / "vehicle.yaml"), resolve_meshing_params(v, "coarse")),
+      res.hash);
   std::ofstream(copy / "blades.stl", std::ios::app) << " ";
-  EXPECT_NE(grid_hash(config::load_vehicle(copy / "vehicle.yaml"), resolve_meshing_params(v, "coarse")), res.hash);
+  EXPECT_NE(
+      grid_hash(config::load_vehicle(copy / "vehicle.yaml"), resolve_meshing_params(v, "coarse")),
+      res.hash);
 }
 
 TEST_F(MeshPipeline, FreeStreamIsPreserved) {
@@ -191,7 +202,8 @@ TEST_F(MeshPipeline, FreeStreamIsPreserved) {
   ff.vel[1] = 0.1;
   ff.p = 1.0 / 1.4;
   flow::SchemeOptions scheme;
-  flow::EulerSolver solver(grid, scheme, std::vector<flow::BoundaryCondition>(grid.boundary_names.size(), ff));
+  flow::EulerSolver solver(grid, scheme,
+                           std::vector<flow::BoundaryCondition>(grid.boundary_names.size(), ff));
   solver.set_primitive([&](const double*, double* w) {
     w[0] = ff.rho;
     w[1] = ff.vel[0];
@@ -203,7 +215,8 @@ TEST_F(MeshPipeline, FreeStreamIsPreserved) {
   flow::TimeOptions t;
   for (int s = 0; s < 5; ++s) solver.step(t);
   double worst = 0.0;
-  for (std::size_t i = 0; i < q0.size(); ++i) worst = std::max(worst, std::abs(solver.q()[i] - q0[i]));
+  for (std::size_t i = 0; i < q0.size(); ++i)
+    worst = std::max(worst, std::abs(solver.q()[i] - q0[i]));
   EXPECT_LT(worst, 1e-10);
 }
 

@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
   app.add_option("grid", grid, "grid.msh (Gmsh 4.1)")->required()->check(CLI::ExistingFile);
   app.add_option("--plane", plane, "x=V, y=V or z=V")->capture_default_str();
   app.add_option("--out", out, "PNG file")->capture_default_str();
-  app.add_option("--window", window, "x0 x1 y0 y1 of the picture (default: the walls, grown 40%)")->expected(4);
+  app.add_option("--window", window, "x0 x1 y0 y1 of the picture (default: the walls, grown 40%)")
+      ->expected(4);
   app.add_option("--title", title, "Title");
   app.add_option("--width", width)->capture_default_str();
   app.add_option("--height", height)->capture_default_str();
@@ -88,7 +89,8 @@ int main(int argc, char** argv) {
     // used to be left as <png>_data/ next to the picture).
     std::string tmpl = (fs::temp_directory_path() / "evtol-render-grid-XXXXXX").string();
     if (::mkdtemp(tmpl.data()) == nullptr)
-      throw std::runtime_error("cannot create a temporary folder in " + fs::temp_directory_path().string());
+      throw std::runtime_error("cannot create a temporary folder in " +
+                               fs::temp_directory_path().string());
     const fs::path stem = tmpl;
     struct RemoveAll {
       fs::path p;
@@ -99,7 +101,8 @@ int main(int argc, char** argv) {
     } scratch{stem};
     std::map<int, std::ofstream> zone_files;
     auto node = [&](int i) {
-      return Eigen::Vector3d(mesh.node_xyz[3 * i], mesh.node_xyz[3 * i + 1], mesh.node_xyz[3 * i + 2]);
+      return Eigen::Vector3d(mesh.node_xyz[3 * i], mesh.node_xyz[3 * i + 1],
+                             mesh.node_xyz[3 * i + 2]);
     };
     for (int c = 0; c < mesh.n_cells(); ++c) {
       std::vector<Eigen::Vector3d> p(4);
@@ -115,7 +118,8 @@ int main(int argc, char** argv) {
       const int z = mesh.cell_zone[c];
       auto it = zone_files.find(z);
       if (it == zone_files.end())
-        it = zone_files.emplace(z, std::ofstream(stem / ("zone_" + std::to_string(z) + ".dat"))).first;
+        it = zone_files.emplace(z, std::ofstream(stem / ("zone_" + std::to_string(z) + ".dat")))
+                 .first;
       for (const auto& q : poly) it->second << q.x() << ' ' << q.y() << '\n';
       it->second << poly.front().x() << ' ' << poly.front().y() << "\n\n";
     }
@@ -126,7 +130,8 @@ int main(int argc, char** argv) {
       const std::string& name = mesh.boundary_names[mesh.boundary_face_tag[b]];
       if (name == "farfield") continue;
       const int f = mesh.n_interior_faces + b;
-      std::vector<Eigen::Vector3d> p = {node(mesh.face_nodes[3 * f]), node(mesh.face_nodes[3 * f + 1]),
+      std::vector<Eigen::Vector3d> p = {node(mesh.face_nodes[3 * f]),
+                                        node(mesh.face_nodes[3 * f + 1]),
                                         node(mesh.face_nodes[3 * f + 2])};
       const auto seg = cut_polygon(p, cut);
       if (seg.size() != 2) continue;
@@ -139,19 +144,24 @@ int main(int argc, char** argv) {
     walls.close();
     if (window.size() != 4) {
       if (wlo.x() > whi.x()) {
-        std::fprintf(stderr, "error: no wall or interface crosses %s; give --window\n", plane.c_str());
+        std::fprintf(stderr, "error: no wall or interface crosses %s; give --window\n",
+                     plane.c_str());
         return 2;
       }
-      const Eigen::Vector2d m = 0.5 * (wlo + whi), h = 0.7 * (whi - wlo) + Eigen::Vector2d::Constant(0.05);
+      const Eigen::Vector2d m = 0.5 * (wlo + whi),
+                            h = 0.7 * (whi - wlo) + Eigen::Vector2d::Constant(0.05);
       // Keep the aspect ratio of the picture.
       double hx = h.x(), hy = h.y();
       const double aspect = static_cast<double>(width) / height;
-      if (hx / hy < aspect) hx = hy * aspect; else hy = hx / aspect;
+      if (hx / hy < aspect)
+        hx = hy * aspect;
+      else
+        hy = hx / aspect;
       window = {m.x() - hx, m.x() + hx, m.y() - hy, m.y() + hy};
     }
     const char* labels[3][2] = {{"y [m]", "z [m]"}, {"x [m]", "z [m]"}, {"x [m]", "y [m]"}};
-    const char* colours[] = {"#4d4d4d", "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e",
-                             "#8c564b", "#e377c2", "#17becf", "#bcbd22"};
+    const char* colours[] = {"#4d4d4d", "#d62728", "#1f77b4", "#2ca02c", "#9467bd",
+                             "#ff7f0e", "#8c564b", "#e377c2", "#17becf", "#bcbd22"};
     const fs::path script = stem / "plot.gp";
     {
       std::ofstream gp(script);
@@ -159,16 +169,19 @@ int main(int argc, char** argv) {
       gp << "set output '" << out << "'\n";
       gp << "set size ratio -1\nset xrange [" << window[0] << ":" << window[1] << "]\n";
       gp << "set yrange [" << window[2] << ":" << window[3] << "]\n";
-      gp << "set xlabel '" << labels[cut.axis][0] << "'\nset ylabel '" << labels[cut.axis][1] << "'\n";
+      gp << "set xlabel '" << labels[cut.axis][0] << "'\nset ylabel '" << labels[cut.axis][1]
+         << "'\n";
       gp << "set title '" << (title.empty() ? grid + "  cut " + plane : title) << "' noenhanced\n";
       gp << "set key outside right noenhanced\nplot ";
       int k = 0;
       for (const auto& [z, f] : zone_files) {
         gp << (k ? ", " : "") << "'" << (stem / ("zone_" + std::to_string(z) + ".dat")).string()
-           << "' with lines lw 0.6 lc rgb '" << colours[z % 10] << "' title '" << mesh.zone_names[z] << "'";
+           << "' with lines lw 0.6 lc rgb '" << colours[z % 10] << "' title '" << mesh.zone_names[z]
+           << "'";
         ++k;
       }
-      gp << ", '" << (stem / "walls.dat").string() << "' with lines lw 2 lc rgb 'black' title 'walls, interfaces'\n";
+      gp << ", '" << (stem / "walls.dat").string()
+         << "' with lines lw 2 lc rgb 'black' title 'walls, interfaces'\n";
     }
     for (auto& [z, f] : zone_files) f.close();
     const std::string cmd = "gnuplot '" + script.string() + "'";

@@ -40,8 +40,10 @@ fs::path find_mesher_executable() {
     if (fs::exists(p)) return p;
   std::string list;
   for (const auto& p : tried) list += "\n  " + p.string();
-  throw RuntimeError("the mesher executable evtolsim-mesh was not found (build the target "
-                     "evtolsim-mesh, needs libgmsh-dev, or set EVTOL_MESHER); looked in:" + list);
+  throw RuntimeError(
+      "the mesher executable evtolsim-mesh was not found (build the target "
+      "evtolsim-mesh, needs libgmsh-dev, or set EVTOL_MESHER); looked in:" +
+      list);
 }
 
 GmshSubprocessMesher::GmshSubprocessMesher(fs::path executable) : exe_(std::move(executable)) {}
@@ -153,8 +155,8 @@ MesherOutput GmshSubprocessMesher::mesh(const PreparedVehicle& v, const MeshingP
   const fs::path job_path = work_dir / "job.json";
   io::write_file_atomic(job_path, job.dump(2));
 
-  log->info("meshing {} at level '{}' with {} ({} rotor template(s))", v.name, p.level, exe.string(),
-            templates.size());
+  log->info("meshing {} at level '{}' with {} ({} rotor template(s))", v.name, p.level,
+            exe.string(), templates.size());
   const fs::path log_path = work_dir / "mesher.log";
   const int rc = run_child(exe, {job_path.string()}, log_path);
   if (rc != 0) {
@@ -169,12 +171,14 @@ MesherOutput GmshSubprocessMesher::mesh(const PreparedVehicle& v, const MeshingP
         "meshing {} failed (evtolsim-mesh exit status {}). {}\nMesher output ({}):\n{}", v.name, rc,
         rc == 3 ? "Gmsh could not mesh one domain; this usually means a surface that intersects "
                   "itself or another surface, or a spacing far larger than a blade's thickness."
-        : rc == 1 ? "Gmsh's HXT volume mesher aborted the process (it exits with status 1 on cases it does "
-                    "not handle, such as 'Duplicated triangle'); the last 'evtolsim-mesh: meshing' line "
-                    "below names the domain. This usually means surfaces of that domain that touch or "
-                    "nearly touch at the chosen spacing: lower h_body_m / h_blade_m in the vehicle's "
-                    "`meshing:` block or move the parts apart."
-                : "",
+        : rc == 1
+            ? "Gmsh's HXT volume mesher aborted the process (it exits with status 1 on cases it "
+              "does "
+              "not handle, such as 'Duplicated triangle'); the last 'evtolsim-mesh: meshing' line "
+              "below names the domain. This usually means surfaces of that domain that touch or "
+              "nearly touch at the chosen spacing: lower h_body_m / h_blade_m in the vehicle's "
+              "`meshing:` block or move the parts apart."
+            : "",
         log_path.string(), text));
   }
   MesherOutput out;
