@@ -12,7 +12,7 @@ mkdir -p "$out"
 for v in octorotor dodecarotor; do
   "$bin" run "$here/scenarios/${v}_route.yaml" --out "$out/$v" --force
 done
-"$bin" compare "$out/octorotor" "$out/dodecarotor" --out "$out/compare" --force
+"$bin" compare "$out/octorotor" "$out/dodecarotor" --out "$out/compare"
 echo
 echo "Report: $out/compare/report.md  (per-run reports: $out/<vehicle>/report.md, plots under plots/)"
 echo

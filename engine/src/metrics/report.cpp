@@ -3,7 +3,9 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <algorithm>
+#include <cstdlib>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <numbers>
@@ -444,6 +446,46 @@ void write_comparison(const std::vector<fs::path>& run_dirs, const fs::path& out
   for (std::size_t i = 0; i < runs.size(); ++i)
     md += fmt::format("{}. **{}** — `{}`\n", i + 1, runs[i].label, runs[i].dir.string());
   md += "\n";
+
+  // Headline: the same figures as each run's report, side by side, ratios against the first.
+  {
+    std::vector<std::string> order;
+    std::vector<std::map<std::string, std::vector<std::string>>> per_run;
+    for (const auto& r : runs) {
+      std::map<std::string, std::vector<std::string>> rows;
+      for (auto& row : headline(r.metrics)) {
+        if (std::find(order.begin(), order.end(), row[0]) == order.end()) order.push_back(row[0]);
+        rows[row[0]] = row;
+      }
+      per_run.push_back(std::move(rows));
+    }
+    std::vector<std::string> header = {"headline figure", "unit"};
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      header.push_back(runs[i].label);
+      if (i > 0) header.push_back(fmt::format("ratio {}/{}", i + 1, 1));
+    }
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& fig : order) {
+      std::vector<std::string> row = {fig, ""};
+      double first = std::numeric_limits<double>::quiet_NaN();
+      for (std::size_t i = 0; i < runs.size(); ++i) {
+        const auto it = per_run[i].find(fig);
+        const std::string v = it == per_run[i].end() ? std::string("–") : it->second[1];
+        if (it != per_run[i].end() && row[1].empty()) row[1] = it->second[2];
+        row.push_back(v);
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        const bool numeric = end != v.c_str() && *end == '\0';
+        if (i == 0) {
+          first = numeric ? x : std::numeric_limits<double>::quiet_NaN();
+        } else {
+          row.push_back(numeric && std::isfinite(first) && first != 0.0 ? num3(x / first) : "–");
+        }
+      }
+      rows.push_back(std::move(row));
+    }
+    if (!rows.empty()) md += "## Headline\n\n" + md_table(header, rows) + "\n";
+  }
 
   // Per-passenger and per-kg energy headline (paper: Dodecarotor 1.4x better per passenger).
   std::set<std::string> metric_names;

@@ -328,8 +328,8 @@ struct Simulation::Impl {
       const std::string& name = phase_names[active_wp];
       if (name == "forward") {
         // Split rule (docs/flight-dynamics.md): deceleration starts when the along-track speed
-        // has dropped below its running peak in this segment by more than max(1 % of the
-        // peak, 0.05 m/s); it then stays latched until the segment ends.
+        // has dropped below its running peak in this segment by more than max(10 % of the
+        // peak, 0.2 m/s); it then stays latched until the segment ends.
         if (forward_wp != active_wp) {
           forward_wp = active_wp;
           in_deceleration = false;
@@ -340,7 +340,7 @@ struct Simulation::Impl {
         const double v_along = state.vel_world_m_s.dot(dir);
         peak_along_speed = std::max(peak_along_speed, v_along);
         if (!in_deceleration &&
-            v_along < peak_along_speed - std::max(0.01 * peak_along_speed, 0.05)) {
+            v_along < peak_along_speed - std::max(0.10 * peak_along_speed, 0.2)) {
           in_deceleration = true;
         }
         next = in_deceleration ? std::string_view(deceleration) : std::string_view(forward_acc);
