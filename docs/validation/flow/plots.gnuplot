@@ -17,10 +17,10 @@ plot dir.'/sod_profile.dat' u 1:4 w p pt 7 ps 0.3 t 'computed', '' u 1:7 w l lw 
 unset multiplot
 set terminal pngcairo size 800,520 font ",10"
 set output dir.'/sphere_cp.png'
-set title "Sphere, M = 0.3, 17.7k tets, 3000 local-dt RK3 iterations (NOT converged): Cp vs potential flow"
+set title "Sphere, M = 0.3, 17.7k tets, MUSCL + Barth-Jespersen, 800 local-dt RK3 iterations (NOT converged)"
 set xlabel 'theta from the front stagnation point (deg)'
 set ylabel 'Cp'
 set xrange [0:180]
 set key bottom left
-plot dir.'/sphere_cp.dat' u 1:2 w p pt 7 ps 0.4 t 'computed (face values)', \
+plot dir.'/sphere_cp.dat' u 1:2 w p pt 7 ps 0.4 t 'computed (wall-face flux pressure)', \
      1 - 2.25*sin(x*pi/180)**2 w l lw 2 t '1 - 9/4 sin^2(theta)'
