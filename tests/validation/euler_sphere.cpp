@@ -67,7 +67,8 @@ SphereResult run_sphere(const std::string& file, int max_iter, double target_dro
     res0 = std::max(res0, info.density_residual);
     r.residual_drop = info.density_residual / res0;
     r.iterations = it + 1;
-    if (std::getenv("EVTOL_SPHERE_VERBOSE") && it % 100 == 0) std::printf("  it %5d  drop %.3e\n", it, r.residual_drop);
+    if (std::getenv("EVTOL_SPHERE_VERBOSE") && it % 100 == 0)
+      std::printf("  it %5d  drop %.3e\n", it, r.residual_drop);
     if (r.residual_drop < target_drop) break;
   }
   std::vector<double> R(5 * static_cast<std::size_t>(m.n_cells()));
@@ -114,12 +115,15 @@ TEST(EulerSphere, CpAgainstPotentialFlowAndDragFalls) {
   const std::string dir = std::string(EVTOL_TEST_DATA_DIR) + "/flow/";
   const SphereResult c = run_sphere(dir + "sphere_h0.12.msh", kMaxIter, 1e-3);
   const SphereResult f = run_sphere(dir + "sphere_h0.08.msh", kMaxIter, 1e-3);
-  std::printf("sphere M = 0.3, MUSCL + Barth-Jespersen, local-dt SSP-RK3 (CFL 0.8), wall Cp from the wall flux\n");
-  std::printf("%8s %6s %6s %10s %9s %14s %14s %9s %7s\n", "cells", "wallf", "iters", "res.drop", "Cp(0-10)",
-              "mean|dCp|<120", "max|dCp|<120", "C_D", "time_s");
+  std::printf(
+      "sphere M = 0.3, MUSCL + Barth-Jespersen, local-dt SSP-RK3 (CFL 0.8), wall Cp from the wall "
+      "flux\n");
+  std::printf("%8s %6s %6s %10s %9s %14s %14s %9s %7s\n", "cells", "wallf", "iters", "res.drop",
+              "Cp(0-10)", "mean|dCp|<120", "max|dCp|<120", "C_D", "time_s");
   for (const auto* r : {&c, &f})
-    std::printf("%8d %6d %6d %10.2e %9.4f %14.4f %14.4f %9.4f %7.1f\n", r->cells, r->wall_faces, r->iterations,
-                r->residual_drop, r->cp_stag, r->cp_err_mean, r->cp_err_max, r->cd, r->seconds);
+    std::printf("%8d %6d %6d %10.2e %9.4f %14.4f %14.4f %9.4f %7.1f\n", r->cells, r->wall_faces,
+                r->iterations, r->residual_drop, r->cp_stag, r->cp_err_mean, r->cp_err_max, r->cd,
+                r->seconds);
   if (const char* out = std::getenv("EVTOL_SPHERE_CP_OUT")) {
     FILE* fp = std::fopen(out, "w");
     if (fp) {

@@ -35,15 +35,18 @@ TEST(Boundary, AreaVectorsPointOutOfTheDomain) {
   for (int b = 0; b < m.n_boundary_faces(); ++b) {
     const int f = m.n_interior_faces + b;
     const double* xf = &m.face_centroid[3 * static_cast<std::size_t>(f)];
-    const double* xc = &m.cell_centroid[3 * static_cast<std::size_t>(m.face_owner[static_cast<std::size_t>(f)])];
+    const double* xc =
+        &m.cell_centroid[3 * static_cast<std::size_t>(m.face_owner[static_cast<std::size_t>(f)])];
     const double* S = &m.face_area[3 * static_cast<std::size_t>(f)];
-    EXPECT_GT((xf[0] - xc[0]) * S[0] + (xf[1] - xc[1]) * S[1] + (xf[2] - xc[2]) * S[2], 0.0) << "face " << f;
+    EXPECT_GT((xf[0] - xc[0]) * S[0] + (xf[1] - xc[1]) * S[1] + (xf[2] - xc[2]) * S[2], 0.0)
+        << "face " << f;
   }
 }
 
 TEST(Boundary, SphereWallNormalsPointIntoTheBody) {
   // out of the fluid = towards the sphere centre; a sign error here doubles the stagnation rise
-  const mesh::TetMesh m = mesh::read_msh(std::string(EVTOL_TEST_DATA_DIR) + "/flow/sphere_h0.12.msh");
+  const mesh::TetMesh m =
+      mesh::read_msh(std::string(EVTOL_TEST_DATA_DIR) + "/flow/sphere_h0.12.msh");
   const int wall = m.boundary_index("wall_sphere");
   ASSERT_GE(wall, 0);
   const int b0 = m.boundary_tag_begin[static_cast<std::size_t>(wall)];
@@ -54,7 +57,8 @@ TEST(Boundary, SphereWallNormalsPointIntoTheBody) {
     const int f = m.n_interior_faces + b;
     const double* xf = &m.face_centroid[3 * static_cast<std::size_t>(f)];
     const double r = std::sqrt(xf[0] * xf[0] + xf[1] * xf[1] + xf[2] * xf[2]);
-    EXPECT_NEAR(r, 0.5, 0.02) << "wall face " << f << " is not on the sphere";  // flat facets lie inside
+    EXPECT_NEAR(r, 0.5, 0.02) << "wall face " << f
+                              << " is not on the sphere";  // flat facets lie inside
     double n[3];
     unit_normal(m, f, n);
     EXPECT_LT((n[0] * xf[0] + n[1] * xf[1] + n[2] * xf[2]) / r, -0.95) << "face " << f;
@@ -96,10 +100,12 @@ TEST(Boundary, SlipWallWithImpingingFlowGivesTheLinearisedRiemannPressure) {
     double nf[3];
     unit_normal(m, m.n_interior_faces + b, nf);
     const double U = 0.01;
-    const double wi[5] = {1.0, U * nf[0] + 0.2 * nf[1], U * nf[1] + 0.2 * nf[2], U * nf[2] + 0.2 * nf[0], 1.0 / 1.4};
+    const double wi[5] = {1.0, U * nf[0] + 0.2 * nf[1], U * nf[1] + 0.2 * nf[2],
+                          U * nf[2] + 0.2 * nf[0], 1.0 / 1.4};
     double wg[5], F[5];
     s.boundary_state(b, wi, wg);
-    EXPECT_NEAR(wg[1] * nf[0] + wg[2] * nf[1] + wg[3] * nf[2], -(wi[1] * nf[0] + wi[2] * nf[1] + wi[3] * nf[2]), 1e-15);
+    EXPECT_NEAR(wg[1] * nf[0] + wg[2] * nf[1] + wg[3] * nf[2],
+                -(wi[1] * nf[0] + wi[2] * nf[1] + wi[3] * nf[2]), 1e-15);
     EntropyFix none;
     none.scaling = EntropyFixScaling::none;
     roe_flux(wi, wg, nf, 0.0, 1.4, none, F);
@@ -107,7 +113,8 @@ TEST(Boundary, SlipWallWithImpingingFlowGivesTheLinearisedRiemannPressure) {
     EXPECT_NEAR(F[4], 0.0, 1e-14);
     const double Un = wi[1] * nf[0] + wi[2] * nf[1] + wi[3] * nf[2];
     const double pw = F[1] * nf[0] + F[2] * nf[1] + F[3] * nf[2];
-    EXPECT_NEAR(pw, wi[4] + 1.0 * 1.0 * Un, 2.0 * U * U);  // rho = c = 1; O(U^2) from Roe's averages
+    EXPECT_NEAR(pw, wi[4] + 1.0 * 1.0 * Un,
+                2.0 * U * U);  // rho = c = 1; O(U^2) from Roe's averages
   }
 }
 
@@ -127,7 +134,8 @@ TEST(Boundary, FarFieldWithTheFreeStreamStateGivesTheFreeStreamFlux) {
     unit_normal(m, m.n_interior_faces + b, n);
     double wg[5], F[5], P[5];
     s.boundary_state(b, winf, wg);
-    for (int k = 0; k < 5; ++k) EXPECT_NEAR(wg[k], winf[k], 1e-14) << "face " << b << " component " << k;
+    for (int k = 0; k < 5; ++k)
+      EXPECT_NEAR(wg[k], winf[k], 1e-14) << "face " << b << " component " << k;
     roe_flux(winf, wg, n, 0.0, 1.4, EntropyFix{}, F);
     physical_flux(winf, n, 0.0, 1.4, P);
     for (int k = 0; k < 5; ++k) EXPECT_NEAR(F[k], P[k], 1e-14);
@@ -181,6 +189,7 @@ TEST(Boundary, WallFluxesReportTheWallPressure) {
     const int f = m.n_interior_faces + b;
     const double* S = &m.face_area[3 * static_cast<std::size_t>(f)];
     EXPECT_NEAR(F[5 * static_cast<std::size_t>(f)], 0.0, 1e-14);
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(F[5 * static_cast<std::size_t>(f) + 1 + k], 0.8 * S[k], 1e-14);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(F[5 * static_cast<std::size_t>(f) + 1 + k], 0.8 * S[k], 1e-14);
   }
 }
