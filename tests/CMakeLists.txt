@@ -20,7 +20,9 @@ function(evtol_add_test_executable name label)
   target_compile_definitions(${name} PRIVATE ${EVTOL_TEST_DEFS})
   evtol_set_warnings(${name})
   add_dependencies(${name} evtolsim)
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  # One OpenMP thread per test: ctest -j2 already fills both cores (2 threads each ran 8x slower).
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT OMP_NUM_THREADS=1
+                       DISCOVERY_TIMEOUT 60)
 endfunction()
 
 file(GLOB _unit_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/unit/*)

@@ -22,25 +22,6 @@ using namespace evtol;
 
 namespace {
 
-class InstanceController final : public sim::Controller {
- public:
-  explicit InstanceController(plugin::ControllerInstance inst) : inst_(std::move(inst)) {
-    empty_.struct_size = sizeof(evtol_route_view);
-  }
-  [[nodiscard]] std::string name() const override { return inst_.info().name; }
-  void reset(const evtol_state& s0, const evtol_route_view* r) override {
-    inst_.reset(s0, r ? *r : empty_);
-  }
-  void update(const evtol_state& s, const evtol_route_view* r, double dt,
-              evtol_command& out) override {
-    inst_.update(s, r ? *r : empty_, dt, out);
-  }
-
- private:
-  plugin::ControllerInstance inst_;
-  evtol_route_view empty_{};
-};
-
 struct Flight {
   record::RunSummary summary;
   double peak_acc_m_s2 = 0;    ///< max |a_world| (kinematic)
@@ -84,7 +65,7 @@ Flight fly(const std::string& scenario_file) {
   spo.cli = {EVTOL_PLUGIN_DIR};
   spo.use_env = false;
   reg.scan(plugin::search_path(spo));
-  auto ctl = std::make_unique<InstanceController>(reg.create_controller(sc.controller, sc.vehicle));
+  auto ctl = sim::make_instance_controller(reg.create_controller(sc.controller, sc.vehicle));
   Flight f;
   std::vector<Eigen::Vector3d> wps;
   for (const auto& w : sc.route->waypoints) wps.push_back(w.position_world_m);

@@ -88,27 +88,6 @@ std::string flow_value(const std::vector<double>& v) {
   return out + "]";
 }
 
-/// The engine's sim::Controller over a registry instance (an absent route becomes an empty view).
-class InstanceController final : public sim::Controller {
- public:
-  explicit InstanceController(plugin::ControllerInstance inst) : inst_(std::move(inst)) {
-    empty_.struct_size = sizeof(evtol_route_view);
-    empty_.switch_threshold_m = 0.3;
-  }
-  [[nodiscard]] std::string name() const override { return inst_.info().name; }
-  void reset(const evtol_state& initial, const evtol_route_view* route) override {
-    inst_.reset(initial, route ? *route : empty_);
-  }
-  void update(const evtol_state& state, const evtol_route_view* route, double dt_s,
-              evtol_command& out) override {
-    inst_.update(state, route ? *route : empty_, dt_s, out);
-  }
-
- private:
-  plugin::ControllerInstance inst_;
-  evtol_route_view empty_{};
-};
-
 class Tuner {
  public:
   Tuner(const config::ScenarioConfig& scenario, const plugin::Registry& registry,
@@ -192,8 +171,8 @@ class Tuner {
     config::ScenarioConfig cfg = base_;
     cfg.controller.params_yaml = yaml;
     cfg.time.t_end_s = t_step_s + loop.duration_s;
-    auto controller = std::make_unique<InstanceController>(
-        registry_.create_controller(cfg.controller, cfg.vehicle));
+    auto controller =
+        sim::make_instance_controller(registry_.create_controller(cfg.controller, cfg.vehicle));
     t_.clear();
     y_.clear();
     const std::size_t n = static_cast<std::size_t>(cfg.time.t_end_s / cfg.time.dt_s) + 16;
