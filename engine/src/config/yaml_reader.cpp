@@ -406,47 +406,33 @@ bool read_value(const Impl& r, std::string_view key, const YAML::Node& n, Eigen:
   out = m;
   return true;
 }
-bool read_value(const Impl& r, std::string_view key, const YAML::Node& n, std::vector<double>& out,
-                const Range& range) {
+/// A list whose elements are read one by one with their index in the key path.
+template <class T>
+bool read_list(const Impl& r, std::string_view key, const YAML::Node& n, std::vector<T>& out,
+               const Range& range, const char* what) {
   if (!n.IsSequence()) {
-    r.report(n, key, "expected a list of numbers, got " + describe(n));
+    r.report(n, key, std::string("expected a list of ") + what + ", got " + describe(n));
     return false;
   }
-  std::vector<double> v(n.size());
+  std::vector<T> v(n.size());
   for (std::size_t i = 0; i < n.size(); ++i) {
     if (!read_value(r, std::string(key) + "[" + std::to_string(i) + "]", n[i], v[i], range))
       return false;
   }
   out = std::move(v);
   return true;
+}
+bool read_value(const Impl& r, std::string_view key, const YAML::Node& n, std::vector<double>& out,
+                const Range& range) {
+  return read_list(r, key, n, out, range, "numbers");
 }
 bool read_value(const Impl& r, std::string_view key, const YAML::Node& n,
                 std::vector<std::string>& out, const Range& range) {
-  if (!n.IsSequence()) {
-    r.report(n, key, "expected a list of text values, got " + describe(n));
-    return false;
-  }
-  std::vector<std::string> v(n.size());
-  for (std::size_t i = 0; i < n.size(); ++i) {
-    if (!read_value(r, std::string(key) + "[" + std::to_string(i) + "]", n[i], v[i], range))
-      return false;
-  }
-  out = std::move(v);
-  return true;
+  return read_list(r, key, n, out, range, "text values");
 }
 bool read_value(const Impl& r, std::string_view key, const YAML::Node& n,
                 std::vector<Eigen::Vector3d>& out, const Range& range) {
-  if (!n.IsSequence()) {
-    r.report(n, key, "expected a list of [x, y, z] points, got " + describe(n));
-    return false;
-  }
-  std::vector<Eigen::Vector3d> v(n.size());
-  for (std::size_t i = 0; i < n.size(); ++i) {
-    if (!read_value(r, std::string(key) + "[" + std::to_string(i) + "]", n[i], v[i], range))
-      return false;
-  }
-  out = std::move(v);
-  return true;
+  return read_list(r, key, n, out, range, "[x, y, z] points");
 }
 
 template <class T>
