@@ -88,6 +88,7 @@ std::string build_resolved_yaml(const ScenarioConfig& s,
   n["metrics"] = metrics;
   YAML::Node out;
   out["timeseries"] = s.output.timeseries;
+  out["timeseries_digits"] = s.output.timeseries_digits;
   out["report"] = s.output.report;
   out["plots"] = s.output.plots;
   n["output"] = out;
@@ -249,6 +250,7 @@ ScenarioConfig load_scenario(const fs::path& file, const std::vector<std::string
 
   if (auto out = r.optional_map("output")) {
     out->optional("timeseries", s.output.timeseries);
+    out->optional("timeseries_digits", s.output.timeseries_digits, Range::closed(3, 17));
     out->optional("report", s.output.report);
     out->optional("plots", s.output.plots);
     out->finish();

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
 #include <cstring>
 #include <fmt/format.h>
 #include <stdexcept>
 
 #include "evtol/core/error.hpp"
+#include "evtol/record/number_format.hpp"
 
 namespace evtol::record {
 
@@ -31,11 +31,15 @@ std::vector<std::string> timeseries_columns(std::size_t rotor_count) {
 
 namespace {
 constexpr std::size_t kBufferBytes = 1 << 18;
-constexpr std::size_t kMaxFieldChars = 40;
+constexpr std::size_t kMaxFieldChars = kMaxNumberChars + 1;  // number and separator
 }  // namespace
 
-CsvTimeSeriesWriter::CsvTimeSeriesWriter(std::filesystem::path path, std::size_t flush_every_rows)
-    : path_(std::move(path)), buf_(kBufferBytes), flush_every_(std::max<std::size_t>(1, flush_every_rows)) {}
+CsvTimeSeriesWriter::CsvTimeSeriesWriter(std::filesystem::path path, std::size_t flush_every_rows,
+                                         int significant_digits)
+    : path_(std::move(path)),
+      buf_(kBufferBytes),
+      flush_every_(std::max<std::size_t>(1, flush_every_rows)),
+      digits_(std::clamp(significant_digits, 3, 17)) {}
 
 CsvTimeSeriesWriter::~CsvTimeSeriesWriter() {
   if (file_ != nullptr) {
@@ -67,16 +71,15 @@ void CsvTimeSeriesWriter::row(std::span<const double> values, std::string_view p
   const std::size_t need = (values.size() + 1) * kMaxFieldChars + phase.size() + 8;
   if (used_ + need > buf_.size()) flush_buffer();
   char* p = buf_.data() + used_;
-  char* const end = buf_.data() + buf_.size();
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    if (i) *p++ = ',';
-    // Shortest round-trip form (exact, and about 2x faster than a fixed precision).
-    p = std::to_chars(p, end, values[i]).ptr;
-    if (i == 0) {
-      *p++ = ',';
-      std::memcpy(p, phase.data(), phase.size());
-      p += phase.size();
-    }
+  if (!values.empty()) {
+    p = write_significant(p, values[0], 17);  // t exactly
+    *p++ = ',';
+    std::memcpy(p, phase.data(), phase.size());
+    p += phase.size();
+  }
+  for (std::size_t i = 1; i < values.size(); ++i) {
+    *p++ = ',';
+    p = write_significant(p, values[i], digits_);
   }
   *p++ = '\n';
   used_ = static_cast<std::size_t>(p - buf_.data());

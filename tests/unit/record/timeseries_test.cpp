@@ -59,10 +59,32 @@ TEST(TimeSeries, CsvIsFlushedAsItGrows) {
   lines = lines_of(dir / "timeseries.csv");
   ASSERT_EQ(lines.size(), 11u);
   EXPECT_EQ(lines[0].substr(0, 16), "t,phase,x,y,z,vx");
-  EXPECT_THAT(lines[2], ::testing::StartsWith("0.002,ascent,0,0,0.3333333333333333,"));
+  // t exact; the other numbers with the default 9 significant digits.
+  EXPECT_THAT(lines[2], ::testing::StartsWith("0.002,ascent,0,0,0.333333333,"));
   // Every row has as many fields as the header.
   const auto count = [](const std::string& s) { return std::count(s.begin(), s.end(), ','); };
   for (const auto& l : lines) EXPECT_EQ(count(l), count(lines[0]));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TimeSeries, SignificantDigitsAreConfigurable) {
+  const auto dir = temp_dir("digits");
+  const auto cols = timeseries_columns(1);
+  std::vector<double> row(cols.size() - 1, 0.0);
+  row[0] = 0.1 + 0.2;  // t: always the exact shortest form
+  row[kZ] = 1.0 / 3.0;
+  for (const int digits : {4, 17}) {
+    {
+      CsvTimeSeriesWriter w(dir / "timeseries.csv", 256, digits);
+      w.begin(cols);
+      w.row(row, "hover");
+      w.end();
+    }
+    const auto lines = lines_of(dir / "timeseries.csv");
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_THAT(lines[1], ::testing::StartsWith(digits == 4 ? "0.30000000000000004,hover,0,0,0.3333,"
+                                                            : "0.30000000000000004,hover,0,0,0.3333333333333333,"));
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -56,6 +56,9 @@ struct StopConfig {
 
 struct OutputConfig {
   bool timeseries = true;
+  /// Significant digits of the numbers in timeseries.csv (t is always written exactly);
+  /// 17 = shortest exact round trip. 9 keeps 1e-9 relative, about 10 µm at 10 km.
+  int timeseries_digits = 9;
   bool report = true;
   bool plots = true;
 };

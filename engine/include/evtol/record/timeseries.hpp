@@ -1,7 +1,7 @@
 #pragma once
 // Time series of a run: DIR/timeseries.csv (docs/timeseries.md lists every column with unit and
-// frame). Rows are formatted with std::to_chars into a preallocated buffer and flushed every
-// `flush_every_rows` rows and at the end, so a crashed run keeps what it had.
+// frame). Rows are formatted into a preallocated buffer (record/number_format.hpp) and flushed
+// every `flush_every_rows` rows and at the end, so a crashed run keeps what it had.
 #include <cstdio>
 #include <filesystem>
 #include <span>
@@ -39,9 +39,12 @@ class TimeSeriesSink {
 };
 
 /// Writes CSV with a header line. Buffered; flushes every `flush_every_rows` rows and in end().
+/// The first column (t) is written exactly (shortest round trip), the others with
+/// `significant_digits` (3..17; 17 = exact).
 class CsvTimeSeriesWriter final : public TimeSeriesSink {
  public:
-  explicit CsvTimeSeriesWriter(std::filesystem::path path, std::size_t flush_every_rows = 256);
+  explicit CsvTimeSeriesWriter(std::filesystem::path path, std::size_t flush_every_rows = 256,
+                               int significant_digits = 9);
   ~CsvTimeSeriesWriter() override;
   CsvTimeSeriesWriter(const CsvTimeSeriesWriter&) = delete;
   CsvTimeSeriesWriter& operator=(const CsvTimeSeriesWriter&) = delete;
@@ -57,6 +60,7 @@ class CsvTimeSeriesWriter final : public TimeSeriesSink {
   std::FILE* file_ = nullptr;
   std::vector<char> buf_;
   std::size_t used_ = 0, rows_ = 0, since_flush_ = 0, flush_every_;
+  int digits_;
 };
 
 /// Keeps the series in memory, column-major (for tuning and for metric plugins).
