@@ -4,6 +4,10 @@ add_library(evtol_engine SHARED ${EVTOL_ENGINE_SOURCES})
 add_library(evtol::engine ALIAS evtol_engine)
 set_target_properties(evtol_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME evtolsim_engine
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+# -fPIC alone lets every exported function be interposed, so GCC neither inlines nor calls them
+# directly inside the library (the control model's hot loop went through the PLT); nobody
+# interposes engine symbols, so say so.
+target_compile_options(evtol_engine PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-semantic-interposition>)
 target_include_directories(evtol_engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>

@@ -1,6 +1,6 @@
 // Benchmark: the control model's real-time factor (simulated s per wall s, one core) for a full
 // route, with and without writing DIR/timeseries.csv, and the time loop's allocation count.
-//   evtol_bench_control_model [SCENARIO] [--repeat N] [--plugin-path DIR]
+//   evtol_bench_control_model [SCENARIO] [--repeat N] [--only with|without] [--plugin-path DIR]
 // Default scenario: scenarios/octorotor_route.yaml. Target (issue 3): >= 2000x for the Octorotor
 // with the time series written at >= 500 Hz.
 #include <unistd.h>
@@ -94,11 +94,18 @@ int main(int argc, char** argv) {
   using namespace evtol;
   std::string scenario = std::string(EVTOL_SOURCE_DIR) + "/scenarios/octorotor_route.yaml";
   int repeat = 3;
+  std::string only;  // "", "without" or "with": run one of the two modes (for profiling)
   std::vector<std::filesystem::path> plugin_paths;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc) {
       repeat = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--only" && i + 1 < argc) {
+      only = argv[++i];
+      if (only != "with" && only != "without") {
+        std::fprintf(stderr, "error: --only: expected 'with' or 'without', got '%s'\n", only.c_str());
+        return 2;
+      }
     } else if (a == "--plugin-path" && i + 1 < argc) {
       plugin_paths.emplace_back(argv[++i]);
     } else {
@@ -119,6 +126,7 @@ int main(int argc, char** argv) {
                 scenario.c_str(), scn.vehicle.name.c_str(), scn.controller.type.c_str(),
                 scn.time.dt_s, scn.time.record_dt_s, 1.0 / scn.time.record_dt_s);
     for (const bool with_series : {false, true}) {
+      if (!only.empty() && with_series != (only == "with")) continue;
       Outcome best;
       for (int r = 0; r < repeat; ++r) {
         std::filesystem::remove_all(tmp);

@@ -8,15 +8,21 @@ namespace evtol::body {
 RigidBody::RigidBody(const RigidBodyParams& params)
     : params_(params), inertia_inv_(params.inertia_body_kg_m2.inverse()) {}
 
+Eigen::Vector3d RigidBody::acc_world_m_s2(const RigidBodyState& s,
+                                          const Eigen::Vector3d& force_body_N) const {
+  // Stage quaternions are not unit; rotate with the normalised one.
+  const Eigen::Matrix3d r_world_from_body = s.quat_world_from_body.normalized().toRotationMatrix();
+  // Newton: m dv/dt = R F_b + m g (Goldstein §5.5).
+  Eigen::Vector3d acc = r_world_from_body * force_body_N / params_.mass_kg;
+  acc.z() -= params_.gravity_m_s2;
+  return acc;
+}
+
 RigidBodyDerivative RigidBody::derivative(const RigidBodyState& s, const Wrench& wrench,
                                           bool attitude_fixed) const {
   RigidBodyDerivative d;
-  // Stage quaternions are not unit; rotate with the normalised one.
-  const Eigen::Matrix3d r_world_from_body = s.quat_world_from_body.normalized().toRotationMatrix();
   d.vel_world_m_s = s.vel_world_m_s;
-  // Newton: m dv/dt = R F_b + m g (Goldstein §5.5).
-  d.acc_world_m_s2 = r_world_from_body * wrench.force_body_N / params_.mass_kg;
-  d.acc_world_m_s2.z() -= params_.gravity_m_s2;
+  d.acc_world_m_s2 = acc_world_m_s2(s, wrench.force_body_N);
   if (attitude_fixed) return d;  // q and Ω prescribed (paper §5.1 fixed-pitch maneuvers)
   const Eigen::Quaterniond& q = s.quat_world_from_body;
   const Eigen::Vector3d& w = s.omega_body_rad_s;

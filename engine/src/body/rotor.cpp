@@ -75,10 +75,82 @@ void MotorBank::omega_dot_at(double h, std::span<double> out) const {
   }
 }
 
+void MotorBank::stage_values(std::span<double> omega_half, std::span<double> omega_end,
+                             std::span<double> omega_dot_0, std::span<double> omega_dot_half,
+                             std::span<double> omega_dot_end) const {
+  for (std::size_t i = 0; i < omega_.size(); ++i) {
+    const double c = cmd_[i], d = omega_[i] - c;
+    if (tau_[i] <= 0.0) {
+      omega_half[i] = omega_end[i] = c;
+      omega_dot_0[i] = omega_dot_half[i] = omega_dot_end[i] = 0.0;
+      continue;
+    }
+    // The same expressions as omega_at / omega_dot_at / advance at h = dt/2 and dt.
+    omega_half[i] = c + d * decay_half_[i];
+    omega_end[i] = c + d * decay_full_[i];
+    const double rate = -d / tau_[i];
+    omega_dot_0[i] = rate;
+    omega_dot_half[i] = rate * decay_half_[i];
+    omega_dot_end[i] = rate * decay_full_[i];
+  }
+}
+
 void MotorBank::advance(double dt) {
   for (std::size_t i = 0; i < omega_.size(); ++i) {
     omega_[i] = tau_[i] <= 0.0 ? cmd_[i] : cmd_[i] + (omega_[i] - cmd_[i]) * decay(i, dt);
   }
+}
+
+RotorWrench::RotorWrench(std::span<const RotorSpec> rotors, const Eigen::Vector3d& cg_body_m) {
+  for (const auto& r : rotors) {
+    const Eigen::Vector3d c = (r.position_body_m - cg_body_m).cross(r.axis_body);
+    ax_.push_back(r.axis_body.x());
+    ay_.push_back(r.axis_body.y());
+    az_.push_back(r.axis_body.z());
+    cx_.push_back(c.x());
+    cy_.push_back(c.y());
+    cz_.push_back(c.z());
+    sigma_.push_back(r.spin_direction);
+    sigma_inertia_.push_back(r.spin_direction * r.inertia_kg_m2);
+  }
+}
+
+Wrench RotorWrench::operator()(const Eigen::Vector3d& omega_body_rad_s,
+                               std::span<const double> thrust_N, std::span<const double> torque_N_m,
+                               std::span<const double> omega_rad_s,
+                               std::span<const double> omega_dot_rad_s2) const {
+  double fx = 0, fy = 0, fz = 0, mx = 0, my = 0, mz = 0, hx = 0, hy = 0, hz = 0;
+  for (std::size_t i = 0; i < ax_.size(); ++i) {
+    const double t = thrust_N[i];
+    // Reaction of the aerodynamic torque and of the rotor's angular acceleration on the motor
+    // (Newton's third law): −σ (Q + I dω/dt) a.
+    const double react = sigma_[i] * torque_N_m[i] + sigma_inertia_[i] * omega_dot_rad_s2[i];
+    const double h = sigma_inertia_[i] * omega_rad_s[i];  // rotor angular momentum along a
+    fx += t * ax_[i];
+    fy += t * ay_[i];
+    fz += t * az_[i];
+    mx += t * cx_[i] - react * ax_[i];
+    my += t * cy_[i] - react * ay_[i];
+    mz += t * cz_[i] - react * az_[i];
+    hx += h * ax_[i];
+    hy += h * ay_[i];
+    hz += h * az_[i];
+  }
+  Wrench w;
+  w.force_body_N = {fx, fy, fz};
+  // Gyroscopic torque −Ω × Σ σ I ω a (d/dt of the rotor momentum in the rotating body frame).
+  w.moment_body_N_m = Eigen::Vector3d(mx, my, mz) - omega_body_rad_s.cross(Eigen::Vector3d(hx, hy, hz));
+  return w;
+}
+
+Eigen::Vector3d RotorWrench::force_body_N(std::span<const double> thrust_N) const {
+  double fx = 0, fy = 0, fz = 0;
+  for (std::size_t i = 0; i < ax_.size(); ++i) {
+    fx += thrust_N[i] * ax_[i];
+    fy += thrust_N[i] * ay_[i];
+    fz += thrust_N[i] * az_[i];
+  }
+  return {fx, fy, fz};
 }
 
 }  // namespace evtol::body

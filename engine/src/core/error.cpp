@@ -5,10 +5,15 @@
 namespace evtol {
 
 std::string SourceLocation::str() const {
+  // Appended piecewise: `":" + std::to_string(n)` trips GCC 12's false -Wrestrict (PR 105651).
   std::string s = file;
   if (line > 0) {
-    s += ":" + std::to_string(line);
-    if (column > 0) s += ":" + std::to_string(column);
+    s += ':';
+    s += std::to_string(line);
+    if (column > 0) {
+      s += ':';
+      s += std::to_string(column);
+    }
   }
   return s;
 }
@@ -42,8 +47,9 @@ void DiagnosticList::throw_if_any() const {
   if (items_.empty()) return;
   auto all = items_;
   if (truncated_) {
-    all.push_back(Diagnostic{{}, "", "too many errors; stopped after " +
-                                         std::to_string(kMaxErrors)});
+    Diagnostic note;  // no location, no key
+    note.message = "too many errors; stopped after " + std::to_string(kMaxErrors);
+    all.push_back(std::move(note));
   }
   throw ConfigError(std::move(all));
 }

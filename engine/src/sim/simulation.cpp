@@ -45,7 +45,7 @@ struct Simulation::Impl {
 
   // Vehicle and models.
   std::vector<body::RotorSpec> rotors;
-  std::vector<Eigen::Vector3d> arm_body_m;  // hub − CG
+  body::RotorWrench rotor_wrench;
   body::Mixer mixer;
   body::MotorBank motors;
   body::RigidBody rigid;
@@ -64,7 +64,11 @@ struct Simulation::Impl {
   // State and scratch (preallocated: the loop allocates nothing).
   body::RigidBodyState state;
   Eigen::Vector3d acc_world = Eigen::Vector3d::Zero();
-  std::vector<double> omega_stage, omega_dot_stage, omega_cmd, cmd_buffer, row;
+  std::vector<double> omega_cmd, cmd_buffer, row;
+  // Rotor speeds and accelerations at the three distinct RK4 stage times (0, dt/2, dt) of a step,
+  // computed once per step (stage 0's speed is the motor state itself).
+  std::vector<double> omega_half, omega_end, omega_dot_0, omega_dot_half, omega_dot_end;
+  bool loads_at_state = false;  ///< `loads` hold the quasi-steady loads at (state, time, ω)
   aero::AeroLoads loads, held_loads;
   Eigen::Vector3d aero_force_body = Eigen::Vector3d::Zero();
   evtol_state cstate{};
@@ -97,6 +101,7 @@ struct Simulation::Impl {
         controller(std::move(c)),
         opt(std::move(o)),
         rotors(body::rotor_specs(s.vehicle)),
+        rotor_wrench(rotors, s.vehicle.cg_m),
         mixer(rotors, s.vehicle.cg_m, s.vehicle.file.string()),
         motors(rotors),
         rigid(body::RigidBodyParams{s.vehicle.mass_kg, s.vehicle.inertia_kg_m2,
@@ -106,7 +111,6 @@ struct Simulation::Impl {
     if (!controller) throw RuntimeError("Simulation: no controller given");
     const std::size_t n = rotors.size();
     for (const auto& r : rotors) {
-      arm_body_m.push_back(r.position_body_m - s.vehicle.cg_m);
       thrust_coeff.push_back(r.thrust_coeff_N_s2);
     }
     const SourceLocation at{s.file.string(), 0, 0};
@@ -125,8 +129,8 @@ struct Simulation::Impl {
     attitude_fixed = s.constraint.type == "fixed_attitude";
     motors.prepare(dt);
 
-    omega_stage.assign(n, 0.0);
-    omega_dot_stage.assign(n, 0.0);
+    for (auto* v : {&omega_half, &omega_end, &omega_dot_0, &omega_dot_half, &omega_dot_end})
+      v->assign(n, 0.0);
     omega_cmd.assign(n, 0.0);
     cmd_buffer.assign(n, 0.0);
     loads.resize(n);
@@ -184,22 +188,8 @@ struct Simulation::Impl {
   /// Body-axes wrench of rotors + aero for stage state `s` at rotor speeds/accelerations given.
   body::Wrench wrench_from(const body::RigidBodyState& s, const aero::AeroLoads& l,
                            std::span<const double> omega, std::span<const double> omega_dot) const {
-    body::Wrench w;
-    Eigen::Vector3d h_rotors = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i < rotors.size(); ++i) {
-      const Eigen::Vector3d& a = rotors[i].axis_body;
-      const double sigma = rotors[i].spin_direction;
-      const Eigen::Vector3d f = l.rotor_thrust_N[i] * a;
-      w.force_body_N += f;
-      // r × F about the CG; reaction of the aerodynamic torque −σ Q a; reaction of the rotor's
-      // angular acceleration −σ I_r dω/dt a (Newton's third law on the motor).
-      w.moment_body_N_m += arm_body_m[i].cross(f) -
-                           sigma * (l.rotor_torque_N_m[i] + rotors[i].inertia_kg_m2 * omega_dot[i]) * a;
-      h_rotors += (sigma * rotors[i].inertia_kg_m2 * omega[i]) * a;
-    }
-    // Gyroscopic torque of the spinning rotors: −Ω × Σ I_r ω_i σ_i a_i (Stepaniak 2008, eq. 2.20;
-    // from d/dt of the rotor angular momentum in the rotating body frame).
-    w.moment_body_N_m -= s.omega_body_rad_s.cross(h_rotors);
+    body::Wrench w =
+        rotor_wrench(s.omega_body_rad_s, l.rotor_thrust_N, l.rotor_torque_N_m, omega, omega_dot);
     w.force_body_N += l.force_body_N;
     w.moment_body_N_m += l.moment_body_N_m;
     return w;
@@ -216,17 +206,19 @@ struct Simulation::Impl {
   }
 
   /// Loads and kinematic acceleration at the current (end-of-step) state. For models that
-  /// advance their own state, the loads held over the last step are reported.
+  /// advance their own state, the loads held over the last step are reported. Quasi-steady loads
+  /// computed here are those of the next step's first RK4 stage (same state, time and ω: the
+  /// model is a pure function of them), so that stage reuses them.
   void evaluate_end_of_step() {
-    motors.omega_at(0.0, omega_stage);
-    motors.omega_dot_at(0.0, omega_dot_stage);
+    const std::span<const double> omega = motors.omega();
     if (aero->coupling() == aero::Coupling::kQuasiSteady) {
-      aero->evaluate(aero_input(state, time, omega_stage), loads);
+      aero->evaluate(aero_input(state, time, omega), loads);
+      loads_at_state = true;
     } else {
       copy_loads(held_loads, loads);
     }
-    const body::Wrench w = wrench_from(state, loads, omega_stage, omega_dot_stage);
-    acc_world = rigid.derivative(state, w, attitude_fixed).acc_world_m_s2;
+    const Eigen::Vector3d force_body = rotor_wrench.force_body_N(loads.rotor_thrust_N) + loads.force_body_N;
+    acc_world = rigid.acc_world_m_s2(state, force_body);  // the moment plays no part here
     aero_force_body = loads.force_body_N;
   }
 
@@ -399,7 +391,8 @@ struct Simulation::Impl {
     started = true;
     wall_start = Clock::now();
     if (!opt.out_dir.empty() && opt.write_timeseries && scn.output.timeseries) {
-      csv = std::make_unique<record::CsvTimeSeriesWriter>(opt.out_dir / "timeseries.csv");
+      csv = std::make_unique<record::CsvTimeSeriesWriter>(opt.out_dir / "timeseries.csv", 256,
+                                                          scn.output.timeseries_digits);
       csv->begin(columns);
     }
     if (opt.extra_sink) opt.extra_sink->begin(columns);
@@ -436,18 +429,20 @@ struct Simulation::Impl {
     if (step_index % control_every == 0) control();
 
     const bool quasi = aero->coupling() == aero::Coupling::kQuasiSteady;
-    if (!quasi) {
-      motors.omega_at(0.0, omega_stage);
-      aero->evaluate(aero_input(state, time, omega_stage), held_loads);
-    }
+    const std::span<const double> omega_0 = motors.omega();
+    motors.stage_values(omega_half, omega_end, omega_dot_0, omega_dot_half, omega_dot_end);
+    if (!quasi) aero->evaluate(aero_input(state, time, omega_0), held_loads);
+    // RK4 calls this at h = 0, dt/2, dt/2, dt (body::rk4_step).
     auto wrench_at = [&](double h, const body::RigidBodyState& s) {
-      motors.omega_at(h, omega_stage);
-      motors.omega_dot_at(h, omega_dot_stage);
-      if (quasi) {
-        aero->evaluate(aero_input(s, time + h, omega_stage), loads);
-        return wrench_from(s, loads, omega_stage, omega_dot_stage);
-      }
-      return wrench_from(s, held_loads, omega_stage, omega_dot_stage);
+      const bool first = h == 0.0, last = h == dt;
+      const std::span<const double> om = first ? omega_0 : last ? std::span<const double>(omega_end)
+                                                                : std::span<const double>(omega_half);
+      const std::span<const double> om_dot =
+          first ? omega_dot_0 : last ? omega_dot_end : omega_dot_half;
+      if (!quasi) return wrench_from(s, held_loads, om, om_dot);
+      if (!(first && loads_at_state)) aero->evaluate(aero_input(s, time + h, om), loads);
+      loads_at_state = false;  // `loads` now belong to a stage state
+      return wrench_from(s, loads, om, om_dot);
     };
     state = body::rk4_step(rigid, state, dt, wrench_at, attitude_fixed);
     motors.advance(dt);

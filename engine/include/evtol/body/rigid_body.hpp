@@ -55,6 +55,9 @@ class RigidBody {
   /// bypassed (Ω and q held: the paper's §5.1 fixed-pitch maneuvers).
   [[nodiscard]] RigidBodyDerivative derivative(const RigidBodyState& s, const Wrench& wrench,
                                                bool attitude_fixed = false) const;
+  /// The translational part alone: dv/dt = R F_b / m + g [m/s^2, world] (the moment is not needed).
+  [[nodiscard]] Eigen::Vector3d acc_world_m_s2(const RigidBodyState& s,
+                                               const Eigen::Vector3d& force_body_N) const;
 
   /// Rotational kinetic energy ½ Ωᵀ I Ω [J] and angular momentum in world axes R I Ω [kg m²/s].
   [[nodiscard]] double rotational_energy_J(const RigidBodyState& s) const;

@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "evtol/body/rigid_body.hpp"
 #include "evtol/config/vehicle.hpp"
 
 namespace evtol::body {
@@ -44,6 +45,11 @@ class MotorBank {
   /// Speeds and accelerations at time t + h within the current step (0 <= h), exact.
   void omega_at(double h, std::span<double> out_omega_rad_s) const;
   void omega_dot_at(double h, std::span<double> out_omega_dot_rad_s2) const;
+  /// The speeds at dt/2 and dt and the accelerations at 0, dt/2 and dt of the step prepare(dt)
+  /// was called for: the RK4 stage values in one pass (omega_end equals omega() after advance).
+  void stage_values(std::span<double> omega_half, std::span<double> omega_end,
+                    std::span<double> omega_dot_0, std::span<double> omega_dot_half,
+                    std::span<double> omega_dot_end) const;
   /// Advances the state by dt under the current command.
   void advance(double dt);
   /// Caches e^{−h/τ} for h = dt/2 and dt (the RK4 stage times), so that omega_at/omega_dot_at
@@ -58,6 +64,29 @@ class MotorBank {
   std::vector<double> tau_, min_, max_, omega_, cmd_;
   std::vector<double> decay_half_, decay_full_;  // e^{−(dt/2)/τ}, e^{−dt/τ}; 0 for τ = 0
   double dt_cached_ = -1.0;
+};
+
+/// The rotors' resultant wrench about the CG, body axes, from their thrusts T_i, torques Q_i,
+/// speeds ω_i and accelerations dω_i/dt: F = Σ T_i a_i; M = Σ T_i (r_i × a_i) − Σ σ_i (Q_i +
+/// I_i dω_i/dt) a_i − Ω × Σ σ_i I_i ω_i a_i (moment arm r_i = hub − CG, spin sign σ_i, axis a_i;
+/// the last term is the rotors' gyroscopic torque, Stepaniak 2008 eq. 2.20). Per-rotor geometry is
+/// kept as structure of arrays so the sums vectorise; allocation-free after construction.
+class RotorWrench {
+ public:
+  RotorWrench(std::span<const RotorSpec> rotors, const Eigen::Vector3d& cg_body_m);
+  [[nodiscard]] std::size_t size() const { return ax_.size(); }
+  [[nodiscard]] Wrench operator()(const Eigen::Vector3d& omega_body_rad_s,
+                                  std::span<const double> thrust_N,
+                                  std::span<const double> torque_N_m,
+                                  std::span<const double> omega_rad_s,
+                                  std::span<const double> omega_dot_rad_s2) const;
+  /// The force alone, Σ T_i a_i [N, body].
+  [[nodiscard]] Eigen::Vector3d force_body_N(std::span<const double> thrust_N) const;
+
+ private:
+  std::vector<double> ax_, ay_, az_;  // a_i
+  std::vector<double> cx_, cy_, cz_;  // r_i × a_i
+  std::vector<double> sigma_, sigma_inertia_;  // σ_i, σ_i I_i
 };
 
 }  // namespace evtol::body
