@@ -91,6 +91,14 @@ TEST_F(MeshPipeline, WritesGridAndReport) {
   EXPECT_GT(r.at("max_spacing_m").get<double>(), r.at("min_spacing_m").get<double>());
   EXPECT_GE(r.at("max_aspect_ratio").get<double>(), 1.0);
   EXPECT_GE(r.at("max_volume_ratio").get<double>(), 1.0);
+  // The worst cells are located: their figure is the reported extreme, in a named domain.
+  const json& wd = r.at("worst_cells").at("min_dihedral");
+  EXPECT_DOUBLE_EQ(wd.at("value").get<double>(), r.at("min_dihedral_deg").get<double>());
+  EXPECT_TRUE(r.at("cells_per_domain").contains(wd.at("domain").get<std::string>()));
+  EXPECT_EQ(wd.at("centroid_m").size(), 3u);
+  const json& wa = r.at("worst_cells").at("max_aspect_ratio");
+  EXPECT_DOUBLE_EQ(wa.at("value").get<double>(), r.at("max_aspect_ratio").get<double>());
+  EXPECT_GE(wa.at("cell").get<long>(), 0);
   EXPECT_EQ(r.at("inverted_cells").get<long>(), 0);
   EXPECT_EQ(r.at("level"), "coarse");
   EXPECT_EQ(r.at("hash").get<std::string>().size(), 16u);

@@ -68,15 +68,24 @@ GridQuality measure_grid(const RawTetMesh& raw) {
       if (nv.dot(p[k] - a) > 0) nv = -nv;
       nrm[k] = nv.normalized();
     }
+    const auto note_worst = [&](GridQuality::WorstCell& w, double value) {
+      w.cell = static_cast<long>(c);
+      w.domain = zone;
+      w.centroid_m = 0.25 * (p[0] + p[1] + p[2] + p[3]);
+      w.value = value;
+    };
     for (int a = 0; a < 4; ++a)
       for (int b = a + 1; b < 4; ++b) {
         const double cosang = std::clamp(nrm[a].dot(nrm[b]), -1.0, 1.0);
         const double dihedral = (M_PI - std::acos(cosang)) * kRadToDeg;
+        if (dihedral < q.min_dihedral_deg) note_worst(q.worst_dihedral, dihedral);
         q.min_dihedral_deg = std::min(q.min_dihedral_deg, dihedral);
         q.max_dihedral_deg = std::max(q.max_dihedral_deg, dihedral);
       }
     const double r_in = 3.0 * vol / area_sum;
-    q.max_aspect_ratio = std::max(q.max_aspect_ratio, h_max / (2.0 * std::sqrt(6.0) * r_in));
+    const double aspect = h_max / (2.0 * std::sqrt(6.0) * r_in);
+    if (aspect > q.max_aspect_ratio) note_worst(q.worst_aspect, aspect);
+    q.max_aspect_ratio = std::max(q.max_aspect_ratio, aspect);
   }
   if (n == 0) q.min_spacing_m = q.min_dihedral_deg = 0.0;
   return q;

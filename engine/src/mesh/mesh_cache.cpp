@@ -190,6 +190,10 @@ GridResult make_grid(const GridRequest& req, Mesher* mesher) {
   rep["max_dihedral_deg"] = q.max_dihedral_deg;
   rep["max_aspect_ratio"] = q.max_aspect_ratio;
   rep["max_volume_ratio"] = q.max_volume_ratio;
+  const auto worst = [&](const GridQuality::WorstCell& w) {
+    return json{{"cell", w.cell}, {"domain", w.domain}, {"centroid_m", vec(w.centroid_m)}, {"value", w.value}};
+  };
+  rep["worst_cells"] = {{"min_dihedral", worst(q.worst_dihedral)}, {"max_aspect_ratio", worst(q.worst_aspect)}};
   rep["inverted_cells"] = q.inverted_cells;
   rep["degenerate_cells"] = q.degenerate_cells;
   rep["farfield_box_m"] = {{"lo", vec(pv.box_lo_m)}, {"hi", vec(pv.box_hi_m)}};

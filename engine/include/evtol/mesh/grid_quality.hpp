@@ -26,6 +26,15 @@ struct GridQuality {
   long degenerate_cells = 0;  ///< volume < 1e-9 * (longest edge)^3
   long first_bad_cell = -1;   ///< input index of the first inverted or degenerate cell
   Eigen::Vector3d first_bad_centroid_m = Eigen::Vector3d::Zero();
+  /// Where the worst cells are, so a user knows which size figure to change.
+  struct WorstCell {
+    long cell = -1;       ///< input index
+    std::string domain;   ///< zone name
+    Eigen::Vector3d centroid_m = Eigen::Vector3d::Zero();
+    double value = 0.0;   ///< the figure there
+  };
+  WorstCell worst_dihedral;  ///< smallest dihedral angle [deg]
+  WorstCell worst_aspect;    ///< largest aspect ratio
 };
 
 /// Geometry figures of the raw tets (before build_tet_mesh, which refuses inverted cells itself).
