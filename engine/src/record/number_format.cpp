@@ -52,12 +52,6 @@ inline void write8(char* out, std::uint32_t v) {
   std::memcpy(out + 6, kDigitPairs + 2 * (lo % 100), 2);
 }
 
-/// Writes the 16 decimal digits of m < 10^16 (leading zeros included) at out[0..16).
-inline void write16(char* out, std::uint64_t m) {
-  write8(out, static_cast<std::uint32_t>(m / 100000000u));
-  write8(out + 8, static_cast<std::uint32_t>(m % 100000000u));
-}
-
 char* fallback(char* out, double x, int digits) {
   char* const end = out + kMaxNumberChars;
   if (digits >= 17) return std::to_chars(out, end, x).ptr;
@@ -95,10 +89,20 @@ char* write_significant(char* out, double x, int digits) {
   }
   if (m < lo) m = lo;  // only a hair below 10^e after rounding; cannot happen for normal input
 
-  // The digits, left-aligned in a 16-digit field: m 10^(16-digits) < 10^16.
+  // The digits, left-aligned in a zero-padded field (the fixed-size copies below read up to 24).
   char field[24];
-  write16(field, m * kPow10Int[16 - digits]);
-  std::memcpy(field + 16, "00000000", 8);  // the fixed-size copies below may read up to here
+  std::memcpy(field + 8, "0000000000000000", 16);
+  if (digits <= 8) {
+    write8(field, static_cast<std::uint32_t>(m * kPow10Int[8 - digits]));
+  } else {  // the leading digits - 8 (1..4) digits, then eight
+    const auto top = static_cast<std::uint32_t>(m / 100000000u);
+    char top4[8] = {};  // four digits, then padding that the 4-byte copy below may read
+    std::memcpy(top4, kDigitPairs + 2 * (top / 100), 2);
+    std::memcpy(top4 + 2, kDigitPairs + 2 * (top % 100), 2);
+    const int nt = digits - 8;
+    std::memcpy(field, top4 + 4 - nt, 4);  // only the first nt bytes matter: write8 follows
+    write8(field + nt, static_cast<std::uint32_t>(m % 100000000u));
+  }
   const char* const digit_buf = field;
   int n = digits;  // significant digits kept: strip trailing zeros
   while (n > 1 && digit_buf[n - 1] == '0') --n;
