@@ -48,19 +48,27 @@ void run_tune(const TuneCliOptions& o) {
       "overshoot < %.3g %%)\n\n",
       res.controller.c_str(), scenario.vehicle.name.c_str(), o.overshoot_pct);
   std::printf(
-      "| loop       | gain key      |      K_u |   T_u [s] |       kp |       ki |       kd "
-      "| overshoot | rise [s] | refine | runs |\n");
+      "| loop       | gain key      |      K_u |   T_u [s] | ZN step  | seed rule        |       "
+      "kp |       ki |       kd | overshoot small | large step | overshoot large | refine | runs "
+      "|\n");
   std::printf(
-      "|------------|---------------|----------|-----------|----------|----------|--------"
-      "--|-----------|----------|--------|------|\n");
+      "|------------|---------------|----------|-----------|----------|------------------|------"
+      "----|----------|----------|-----------------|------------|-----------------|--------|-----"
+      "-|\n");
+  int failing = 0;
   for (const auto& l : res.loops) {
+    const bool ok = l.meets(opt.overshoot_limit);
+    if (!ok) ++failing;
     std::printf(
-        "| %-10s | %-13s | %8.4g | %9.4g | %8.4g | %8.4g | %8.4g | %8.2f%% | %8.3g | %6d "
-        "| %4d |%s\n",
-        l.loop.c_str(), l.gain_key.c_str(), l.k_u, l.t_u_s, l.kp, l.ki, l.kd, 100.0 * l.overshoot,
-        l.rise_time_s, l.refinements, l.simulations,
-        l.has_ultimate ? "" : "  (no ultimate gain found: gains kept)");
+        "| %-10s | %-13s | %8.4g | %9.4g | %8.3g | %-16s | %8.4g | %8.4g | %8.4g | %14.2f%% | "
+        "%10.3g | %14.2f%% | %6d | %4d |%s\n",
+        l.loop.c_str(), l.gain_key.c_str(), l.k_u, l.t_u_s, l.zn_step, l.seed_rule.c_str(), l.kp,
+        l.ki, l.kd, 100.0 * l.overshoot, l.large_step, 100.0 * l.overshoot_large, l.refinements,
+        l.simulations, ok ? "" : "  CRITERION NOT MET");
   }
+  if (failing)
+    std::printf("\n%d loop(s) still overshoot by %.3g %% or more after the refinement rounds\n",
+                failing, o.overshoot_pct);
   std::printf("\n%s: %s\n", res.controller.c_str(), res.gains_flow_yaml().c_str());
   if (!o.write.empty()) {
     tune::write_gains(o.write, res);

@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -29,12 +30,15 @@ struct GainRef {
 
 /// A loop of the cascade and how to excite and measure it.
 struct LoopSpec {
-  std::string name;    ///< also the controller's step_loop value
-  bool pid = true;     ///< PID loop (ZN PID rule) or P loop (ZN P rule)
-  GainRef kp, ki, kd;  ///< ki/kd unused for P loops
-  double step_size;    ///< rad/s, rad, m/s or m
-  double duration_s;   ///< of one experiment after the step
-  double k_start;      ///< first gain of the bracket search
+  std::string name;         ///< also the controller's step_loop value
+  bool pid = true;          ///< PID loop (ZN PID rule) or P loop (ZN P rule)
+  GainRef kp, ki, kd;       ///< ki/kd unused for P loops
+  double step_size;         ///< small linear step: rad/s, rad, m/s or m
+  double duration_s;        ///< of one small-step experiment after the step
+  double k_start;           ///< first gain of the bracket search
+  double duration_large_s;  ///< of the large-step experiment
+  std::string inner;        ///< the loop inside this one ("" for loops acting on the rotors)
+  GainRef inner_ki;         ///< P loops around a velocity PID: its integral gain
 };
 
 std::vector<LoopSpec> loops_for_axis(const std::string& axis) {
@@ -42,18 +46,58 @@ std::vector<LoopSpec> loops_for_axis(const std::string& axis) {
   auto real = [](const char* k) { return GainRef{k, -1}; };
   if (axis == "roll" || axis == "pitch" || axis == "yaw") {
     const int c = axis == "roll" ? 0 : axis == "pitch" ? 1 : 2;
-    return {LoopSpec{axis + "_rate", true, vec("kp_rate", c), vec("ki_rate", c), vec("kd_rate", c),
-                     0.002, 3.0, 1.0},
-            LoopSpec{axis, false, vec("kp_att", c), {}, {}, 0.005, 4.0, 0.25}};
+    return {
+        LoopSpec{axis + "_rate",
+                 true,
+                 vec("kp_rate", c),
+                 vec("ki_rate", c),
+                 vec("kd_rate", c),
+                 0.002,
+                 3.0,
+                 1.0,
+                 3.0,
+                 "",
+                 {}},
+        LoopSpec{axis, false, vec("kp_att", c), {}, {}, 0.005, 4.0, 0.25, 5.0, axis + "_rate", {}}};
   }
   if (axis == "z")
     return {
-        LoopSpec{"vz", true, real("kp_vel_z"), real("ki_vel_z"), real("kd_vel_z"), 0.01, 6.0, 0.25},
-        LoopSpec{"z", false, real("kp_pos_z"), {}, {}, 0.02, 12.0, 0.1}};
+        LoopSpec{"vz",
+                 true,
+                 real("kp_vel_z"),
+                 real("ki_vel_z"),
+                 real("kd_vel_z"),
+                 0.01,
+                 6.0,
+                 0.25,
+                 10.0,
+                 "",
+                 {}},
+        LoopSpec{
+            "z", false, real("kp_pos_z"), {}, {}, 0.02, 12.0, 0.1, 20.0, "vz", real("ki_vel_z")}};
   if (axis == "x")
-    return {LoopSpec{"vx", true, real("kp_vel_xy"), real("ki_vel_xy"), real("kd_vel_xy"), 0.01,
-                     10.0, 0.1},
-            LoopSpec{"x", false, real("kp_pos_xy"), {}, {}, 0.02, 20.0, 0.05}};
+    return {LoopSpec{"vx",
+                     true,
+                     real("kp_vel_xy"),
+                     real("ki_vel_xy"),
+                     real("kd_vel_xy"),
+                     0.01,
+                     10.0,
+                     0.1,
+                     15.0,
+                     "pitch",
+                     {}},
+            LoopSpec{"x",
+                     false,
+                     real("kp_pos_xy"),
+                     {},
+                     {},
+                     0.02,
+                     20.0,
+                     0.05,
+                     25.0,
+                     "vx",
+                     real("ki_vel_xy")}};
   throw ConfigError(SourceLocation{}, "--axes",
                     "unknown axis '" + axis + "': expected roll, pitch, yaw, z or x");
 }
@@ -86,6 +130,23 @@ std::string flow_value(const std::vector<double>& v) {
   std::string out = "[";
   for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + fmt_number(v[i]);
   return out + "]";
+}
+
+/// The response with every sample from the first saturated one on left out (the linear part).
+StepResponse linear_part(const StepResponse& r) {
+  if (r.saturated.empty()) return r;
+  StepResponse out;
+  for (std::size_t k = 0; k < r.t_s.size(); ++k) {
+    if (k < r.saturated.size() && r.saturated[k]) break;
+    out.t_s.push_back(r.t_s[k]);
+    out.y.push_back(r.y[k]);
+  }
+  out.diverged = r.diverged && out.t_s.size() == r.t_s.size();
+  return out;
+}
+
+bool any_saturated(const StepResponse& r) {
+  return std::any_of(r.saturated.begin(), r.saturated.end(), [](char c) { return c != 0; });
 }
 
 class Tuner {
@@ -124,6 +185,18 @@ class Tuner {
       }
     }
     controller_ = info.name;
+    // Route-sized position steps: pid_lookahead's carrot runs δ ahead, so every segment ends
+    // with the vehicle δ from the (clamped) carrot at the cruise speed kp_pos δ (≤ v_max): the
+    // large position step is that final approach. Controllers without a look-ahead (jerk_limited
+    // tracks a shaped reference with centimetre errors) get a 1 m step from rest.
+    const auto la = params_.find("lookahead_m");
+    lookahead_m_ = la != params_.end() ? la->second.at(0) : 0.0;
+    for (const auto& r : scenario.vehicle.rotors) {
+      tau_motor_s_ = std::max(tau_motor_s_, r.motor_time_constant_s);
+      omega_min_.push_back(r.omega_min_rad_s);
+      omega_max_.push_back(r.omega_max_rad_s);
+    }
+    if (tau_motor_s_ <= 0.0) tau_motor_s_ = 10.0 * scenario.time.dt_s;
     // Experiments hover well clear of any ground at the scenario's start point.
     base_.route.reset();
     base_.route_file.clear();
@@ -145,39 +218,75 @@ class Tuner {
     for (const char* a : {"roll", "pitch", "yaw", "z", "x"})
       if (std::find(opt_.axes.begin(), opt_.axes.end(), a) != opt_.axes.end()) order.push_back(a);
     for (const auto& a : opt_.axes) loops_for_axis(a);  // rejects unknown names
+    std::vector<LoopSpec> specs;
     for (const auto& axis : order)
-      for (const LoopSpec& loop : loops_for_axis(axis)) result.loops.push_back(tune_loop(loop));
+      for (const LoopSpec& loop : loops_for_axis(axis)) {
+        specs.push_back(loop);
+        result.loops.push_back(tune_loop(loop));
+      }
+    // An outer loop's refinement may have lowered its inner loop's K_i: report every loop's
+    // final gains and step figures with the final parameter set.
+    for (std::size_t i = 0; i < specs.size(); ++i) {
+      LoopResult& r = result.loops[i];
+      r.kp = get(params_, specs[i].kp);
+      if (specs[i].pid) {
+        r.ki = get(params_, specs[i].ki);
+        r.kd = get(params_, specs[i].kd);
+      }
+      const StepAnalysis small = analysed(specs[i], params_, false);
+      const StepAnalysis large = analysed(specs[i], params_, true);
+      r.overshoot = small.overshoot;
+      r.rise_time_s = small.rise_time_s;
+      r.overshoot_large = large.overshoot;
+    }
     for (const auto& [key, value] : params_)
       if (touched_.count(key)) result.gains_yaml[key] = flow_value(value);
     return result;
   }
 
  private:
-  /// One step experiment with the given parameter set; returns the analysed response.
-  StepAnalysis experiment(const LoopSpec& loop, const ParamMap& params, bool* diverged) {
+  double large_step(const LoopSpec& loop) const {
+    const auto p = [&](const char* k, int c = 0) {
+      return params_.at(k).at(static_cast<std::size_t>(c));
+    };
+    if (loop.name == "roll_rate" || loop.name == "pitch_rate" || loop.name == "yaw_rate") {
+      const int c = loop.name[0] == 'r' ? 0 : loop.name[0] == 'p' ? 1 : 2;
+      return 0.5 * p("rate_max_rad_s", c);  // a route's attitude change at half the rate limit
+    }
+    if (loop.name == "roll" || loop.name == "pitch") return std::min(0.2, p("tilt_max_rad"));
+    if (loop.name == "yaw") return 0.2;
+    if (loop.name == "vz") return p("v_max_up_m_s");
+    if (loop.name == "vx") return 0.5 * p("v_max_xy_m_s");
+    return lookahead_m_ > 0.0 ? lookahead_m_ : 1.0;  // x, z
+  }
+
+  /// One step experiment. `limited`: the scenario's own limits (large step); otherwise the
+  /// loop's output limits are opened so that a small step stays linear.
+  StepResponse experiment(const LoopSpec& loop, const ParamMap& params, double step, bool limited,
+                          double duration_s, double t_step_s = kStepTime_s,
+                          const Eigen::Vector3d& vel0_world_m_s = Eigen::Vector3d::Zero()) {
     ++sims_;
-    const double t_step_s = 0.2;
-    std::string yaml = "{mode: step, step_loop: " + loop.name +
-                       ", step_size: " + fmt_number(loop.step_size) +
-                       ", step_time_s: " + fmt_number(t_step_s) +
-                       // Experiments stay linear: the step is small and the loop's own output
-                       // limits are opened (the mixer's rotor limits still apply).
-                       ", alpha_max_rad_s2: [1000, 1000, 1000], rate_max_rad_s: [20, 20, 20]"
-                       ", a_max_xy_m_s2: 50, a_max_up_m_s2: 50, a_max_down_m_s2: 9"
-                       ", tilt_max_rad: 1.2";
+    std::string yaml = "{mode: step, step_loop: " + loop.name + ", step_size: " + fmt_number(step) +
+                       ", step_time_s: " + fmt_number(t_step_s);
+    if (!limited)
+      yaml +=
+          ", alpha_max_rad_s2: [1000, 1000, 1000], rate_max_rad_s: [20, 20, 20]"
+          ", a_max_xy_m_s2: 50, a_max_up_m_s2: 50, a_max_down_m_s2: 9"
+          ", tilt_max_rad: 1.2";
     for (const auto& [key, value] : params)
       if (key.rfind("k", 0) == 0) yaml += ", " + key + ": " + flow_value(value);
     yaml += "}";
     config::ScenarioConfig cfg = base_;
     cfg.controller.params_yaml = yaml;
-    cfg.time.t_end_s = t_step_s + loop.duration_s;
+    cfg.time.t_end_s = t_step_s + duration_s;
+    cfg.initial.vel_world_m_s = vel0_world_m_s;
     auto controller =
         sim::make_instance_controller(registry_.create_controller(cfg.controller, cfg.vehicle));
-    t_.clear();
-    y_.clear();
+    StepResponse resp;
     const std::size_t n = static_cast<std::size_t>(cfg.time.t_end_s / cfg.time.dt_s) + 16;
-    t_.reserve(n);
-    y_.reserve(n);
+    resp.t_s.reserve(n);
+    resp.y.reserve(n);
+    resp.saturated.reserve(n);
     const Eigen::Vector3d p0 = cfg.initial.pos_world_m;
     const std::string& name = loop.name;
     sim::SimulationOptions so;
@@ -207,32 +316,51 @@ class Tuner {
         else
           y = std::atan2(r(1, 0), r(0, 0));
       }
-      t_.push_back(v.time_s);
-      y_.push_back(y);
+      // A rotor whose (limited) speed command sits at its ω_min or ω_max is saturated.
+      bool sat = false;
+      for (std::size_t i = 0; i < v.rotor_omega_cmd_rad_s.size() && i < omega_max_.size(); ++i) {
+        const double w = v.rotor_omega_cmd_rad_s[i];
+        if (w >= omega_max_[i] * (1.0 - 1e-9) || w <= omega_min_[i] * (1.0 + 1e-9)) sat = true;
+      }
+      resp.t_s.push_back(v.time_s);
+      resp.y.push_back(y);
+      resp.saturated.push_back(sat ? 1 : 0);
     };
-    *diverged = false;
     try {
       sim::Simulation simulation(cfg, std::move(controller), std::move(so));
       simulation.run();
     } catch (const PhysicsError&) {
-      *diverged = true;
+      resp.diverged = true;
     }
-    StepAnalysis a = analyze_step(t_, y_, loop.step_size, t_step_s);
-    if (*diverged) a.growth = std::max(a.growth, 10.0);
+    return resp;
+  }
+
+  StepAnalysis analysed_one(const LoopSpec& loop, const ParamMap& params, bool large,
+                            bool approach) {
+    const double step = large ? large_step(loop) : loop.step_size;
+    double t_step_s = kStepTime_s;
+    Eigen::Vector3d v0 = Eigen::Vector3d::Zero();
+    if (approach) {
+      // The final approach of a segment: δ to go at the cruise speed, stepped from t = 0.
+      const bool x = loop.name == "x";
+      const double kp = get(params, loop.kp);
+      const double v_max = params.at(x ? "v_max_xy_m_s" : "v_max_up_m_s").at(0);
+      v0[x ? 0 : 2] = std::min(kp * lookahead_m_, v_max);
+      t_step_s = 0.0;
+    }
+    const StepResponse r = experiment(
+        loop, params, step, large, large ? loop.duration_large_s : loop.duration_s, t_step_s, v0);
+    StepAnalysis a = analyze_step(r.t_s, r.y, step, t_step_s);
+    if (r.diverged) a.overshoot = std::max(a.overshoot, 1.0);
     return a;
   }
 
-  bool unstable(const LoopSpec& loop, double k, double* period_s) {
-    ParamMap p = params_;
-    set(p, loop.kp, k);
-    if (loop.pid) {
-      set(p, loop.ki, 0.0);
-      set(p, loop.kd, 0.0);
-    }
-    bool diverged = false;
-    const StepAnalysis a = experiment(loop, p, &diverged);
-    if (period_s && a.period_s > 0.0) *period_s = a.period_s;
-    return diverged || a.growth >= 1.0;
+  /// Small step, or the large step: for pid_lookahead's position loops the end of a segment
+  /// (δ to go at the cruise speed kp_pos δ), where the vehicle must stop on the waypoint. (The
+  /// start of a segment is no step that must stop: the carrot runs on.)
+  StepAnalysis analysed(const LoopSpec& loop, const ParamMap& params, bool large) {
+    return analysed_one(loop, params, large,
+                        large && lookahead_m_ > 0.0 && (loop.name == "x" || loop.name == "z"));
   }
 
   LoopResult tune_loop(const LoopSpec& loop) {
@@ -243,87 +371,181 @@ class Tuner {
     r.gain_key =
         loop.kp.key +
         (loop.kp.component >= 0 ? "[" + std::to_string(loop.kp.component) + "]" : std::string());
-    // Bracket: double the P-only gain until the step response no longer decays.
-    double k_lo = 0.0, k_hi = loop.k_start, period = 0.0;
-    while (k_hi <= opt_.k_max && !unstable(loop, k_hi, &period)) {
-      k_lo = k_hi;
-      k_hi *= 2.0;
-    }
-    if (k_hi > opt_.k_max) {
-      // No ultimate gain below the bound: keep the current gains, report it.
-      r.has_ultimate = false;
-      log->warn("{}: no sustained oscillation up to K = {} — gains left unchanged", loop.name,
-                opt_.k_max);
-    } else {
-      // Bisection on log K for the growth = 1 boundary (to 2 %).
-      if (k_lo <= 0.0) k_lo = k_hi / 64.0;
-      while (k_hi / k_lo > 1.02) {
-        const double mid = std::sqrt(k_lo * k_hi);
-        double per = 0.0;
-        if (unstable(loop, mid, &per)) {
-          k_hi = mid;
-          if (per > 0.0) period = per;
-        } else {
-          k_lo = mid;
-        }
-      }
-      r.has_ultimate = period > 0.0;
-      r.k_u = k_hi;
-      r.t_u_s = period;
-      // Ziegler–Nichols seed (classic PID: Kp = 0.6 Ku, Ti = Tu/2, Td = Tu/8; P: Kp = 0.5 Ku).
-      if (loop.pid && period > 0.0) {
-        const double kp = 0.6 * r.k_u;
-        set(params_, loop.kp, kp);
-        set(params_, loop.ki, kp / (0.5 * period));
-        set(params_, loop.kd, kp * period / 8.0);
+    // ---- ZN experiment: P-only loop, ultimate gain before saturation.
+    UltimateOptions uo;
+    uo.k_start = loop.k_start;
+    uo.k_max = opt_.k_max;
+    uo.step = loop.step_size;
+    uo.t_step_s = kStepTime_s;
+    uo.min_period_s = 5.0 * base_.time.dt_s;
+    const UltimateResult u = find_ultimate(
+        [&](double k, double step) {
+          ParamMap p = params_;
+          set(p, loop.kp, k);
+          if (loop.pid) {
+            set(p, loop.ki, 0.0);
+            set(p, loop.kd, 0.0);
+          }
+          return experiment(loop, p, step, false, loop.duration_s);
+        },
+        uo);
+    r.has_ultimate = u.found;
+    r.saturation_limited = u.saturation_limited;
+    r.nyquist = u.nyquist;
+    r.k_u = u.k_u;
+    r.t_u_s = u.t_u_s;
+    r.zn_step = u.step;
+    // ---- seed
+    const auto inner = bandwidth_.find(loop.inner);
+    const double omega_inner =
+        loop.inner.empty() ? 1.0 / tau_motor_s_
+                           : (inner != bandwidth_.end() ? inner->second : 1.0 / tau_motor_s_);
+    const double n_ratio = opt_.bandwidth_ratio;
+    if (u.found) {
+      if (loop.pid) {
+        const PidGains3 g = zn_pid(u.k_u, u.t_u_s);
+        set(params_, loop.kp, g.kp);
+        set(params_, loop.ki, g.ki);
+        set(params_, loop.kd, g.kd);
+        r.seed_rule = "ZN";
       } else {
-        set(params_, loop.kp, 0.5 * r.k_u);
+        double kp = zn_p(u.k_u);
+        r.seed_rule = "ZN";
+        if (!loop.inner.empty() && kp > omega_inner / n_ratio) {
+          kp = omega_inner / n_ratio;  // bandwidth separation from the inner loop
+          r.seed_rule = "ZN, bandwidth cap";
+        }
+        set(params_, loop.kp, kp);
       }
+      bandwidth_[loop.name] = 2.0 * M_PI / u.t_u_s;
+    } else {
+      const PidGains3 g = bandwidth_pid(omega_inner, n_ratio);
+      set(params_, loop.kp, g.kp);
+      if (loop.pid) {
+        set(params_, loop.ki, g.ki);
+        set(params_, loop.kd, g.kd);
+      }
+      bandwidth_[loop.name] = g.kp;  // its crossover ω_c
+      r.seed_rule = u.saturation_limited ? "bandwidth (saturation)"
+                    : u.nyquist          ? "bandwidth (Nyquist)"
+                                         : "bandwidth (no K_u)";
+      log->warn("{}: {} — bandwidth rule: crossover {:.3g} rad/s = {:.3g} rad/s / {}", loop.name,
+                u.saturation_limited
+                    ? std::string("only a saturation limit cycle (rotors at their speed limits "
+                                  "at every step size tried)")
+                : u.nyquist ? "only a sampling oscillation (T = " + fmt_number(u.t_u_s) +
+                                  " s, a few time steps) at K = " + fmt_number(u.k_u)
+                            : "no sustained oscillation up to K = " + fmt_number(opt_.k_max),
+                g.kp, omega_inner, n_ratio);
     }
     touched_.insert(loop.kp.key);
     if (loop.pid) {
       touched_.insert(loop.ki.key);
       touched_.insert(loop.kd.key);
     }
-    // Refinement: until the step overshoots by less than the limit.
-    bool diverged = false;
-    StepAnalysis a = experiment(loop, params_, &diverged);
-    while ((diverged || a.overshoot >= opt_.overshoot_limit) &&
-           r.refinements < opt_.max_refinements) {
-      ++r.refinements;
-      // PID loops: the integral causes most overshoot, so K_i is halved first (6 rounds), then
-      // K_p and K_i shrink together (K_d kept: its share grows). P loops: K_p × 0.8.
-      if (loop.pid && r.refinements <= 6) {
-        set(params_, loop.ki, 0.5 * get(params_, loop.ki));
-      } else {
-        set(params_, loop.kp, 0.8 * get(params_, loop.kp));
-        if (loop.pid) set(params_, loop.ki, 0.8 * get(params_, loop.ki));
+    if (!loop.inner_ki.key.empty()) touched_.insert(loop.inner_ki.key);
+    // ---- refinement: until a small and a large (limited) step both overshoot < the limit.
+    bool gain_cut = false, passed = false;
+    ParamMap before_cut;
+    while (r.refinements < opt_.max_refinements) {
+      const StepAnalysis small = analysed(loop, params_, false);
+      const StepAnalysis large = analysed(loop, params_, true);
+      const StepAnalysis& worst = small.overshoot >= large.overshoot ? small : large;
+      log->debug(
+          "{} round {}: kp {:.4g} ki {:.4g} kd {:.4g}: small {:.2f} % (t90 {:.3g} s, "
+          "peak {:.3g} s), large {:.2f} % (t90 {:.3g} s, peak {:.3g} s)",
+          loop.name, r.refinements, get(params_, loop.kp), loop.pid ? get(params_, loop.ki) : 0.0,
+          loop.pid ? get(params_, loop.kd) : 0.0, 100 * small.overshoot, small.t90_s,
+          small.peak_time_s, 100 * large.overshoot, large.t90_s, large.peak_time_s);
+      if (worst.overshoot < opt_.overshoot_limit) {
+        passed = true;
+        break;
       }
-      a = experiment(loop, params_, &diverged);
+      ++r.refinements;
+      const bool worst_large = &worst == &large;
+      // The same step without the integral in question tells what makes the overshoot.
+      const GainRef& integral = loop.pid ? loop.ki : loop.inner_ki;
+      OvershootSource source = OvershootSource::kLoopGain;
+      if (!integral.key.empty() && get(params_, integral) > 0.0) {
+        ParamMap p = params_;
+        set(p, integral, 0.0);
+        source = overshoot_source(worst, analysed(loop, p, worst_large), opt_.overshoot_limit);
+      }
+      gain_cut =
+          source != OvershootSource::kIntegral ||
+          (loop.pid ? get(params_, loop.ki)
+                    : (loop.inner_ki.key.empty() ? 0.0 : get(params_, loop.inner_ki))) <= 0.0;
+      before_cut = params_;
+      log->debug("{} round {}: {} step overshoot from the {}", loop.name, r.refinements,
+                 worst_large ? "large" : "small",
+                 source == OvershootSource::kIntegral ? "integral" : "loop gain");
+      if (loop.pid) {
+        PidGains3 g{get(params_, loop.kp), get(params_, loop.ki), get(params_, loop.kd)};
+        g = refine_pid(g, source);
+        set(params_, loop.kp, g.kp);
+        set(params_, loop.ki, g.ki);
+        set(params_, loop.kd, g.kd);
+      } else {
+        double kp = get(params_, loop.kp);
+        double ki_in = loop.inner_ki.key.empty() ? 0.0 : get(params_, loop.inner_ki);
+        refine_outer(kp, ki_in, source);
+        set(params_, loop.kp, kp);
+        if (!loop.inner_ki.key.empty()) set(params_, loop.inner_ki, ki_in);
+      }
+    }
+    // ---- the last proportional cut bisected back: the largest K_p (K_i/K_p² kept) that passes.
+    if (passed && gain_cut && r.refinements > 0) {
+      const double kp_pass0 = get(params_, loop.kp);
+      double lo = kp_pass0, hi = get(before_cut, loop.kp);
+      const double ki_pass0 = loop.pid ? get(params_, loop.ki) : 0.0;
+      for (int i = 0; i < 3 && hi > lo; ++i) {
+        const double mid = std::sqrt(lo * hi);
+        ParamMap p = params_;
+        set(p, loop.kp, mid);
+        if (loop.pid) set(p, loop.ki, ki_pass0 * (mid / kp_pass0) * (mid / kp_pass0));
+        const StepAnalysis s1 = analysed(loop, p, false);
+        const StepAnalysis s2 = analysed(loop, p, true);
+        if (std::max(s1.overshoot, s2.overshoot) < opt_.overshoot_limit) {
+          lo = mid;
+        } else {
+          hi = mid;
+        }
+      }
+      set(params_, loop.kp, lo);
+      if (loop.pid) set(params_, loop.ki, ki_pass0 * (lo / kp_pass0) * (lo / kp_pass0));
     }
     r.kp = get(params_, loop.kp);
     if (loop.pid) {
       r.ki = get(params_, loop.ki);
       r.kd = get(params_, loop.kd);
     }
-    r.overshoot = a.overshoot;
-    r.rise_time_s = a.rise_time_s;
-    r.simulations = sims_;
+    r.large_step = large_step(loop);
+    // The tuned loop's bandwidth for the loop around it: min(2π/T_u, 2.2/t_rise) (a first-order
+    // loop of bandwidth ω rises 10 → 90 % in 2.2/ω).
+    const StepAnalysis final_small = analysed(loop, params_, false);
+    double omega = bandwidth_[loop.name];
+    if (final_small.rise_time_s > 0.0) omega = std::min(omega, 2.2 / final_small.rise_time_s);
+    bandwidth_[loop.name] = omega;
+    r.simulations = sims_ + u.runs;
     log->info(
-        "{}: K_u = {:.4g}, T_u = {:.4g} s -> kp {:.4g} ki {:.4g} kd {:.4g}, overshoot "
-        "{:.2f} % after {} refinements ({} runs)",
-        loop.name, r.k_u, r.t_u_s, r.kp, r.ki, r.kd, 100.0 * r.overshoot, r.refinements,
+        "{}: K_u = {:.4g}, T_u = {:.4g} s (step {:.3g}, {}) -> kp {:.4g} ki {:.4g} kd {:.4g} after "
+        "{} refinements ({} runs)",
+        loop.name, r.k_u, r.t_u_s, r.zn_step, r.seed_rule, r.kp, r.ki, r.kd, r.refinements,
         r.simulations);
     return r;
   }
 
+  static constexpr double kStepTime_s = 0.2;
   config::ScenarioConfig base_;
   const plugin::Registry& registry_;
   TuneOptions opt_;
   std::string controller_;
   ParamMap params_;
   std::set<std::string> touched_;
-  std::vector<double> t_, y_;
+  std::map<std::string, double> bandwidth_;  ///< per tuned loop: 2π/T_u, or its rule crossover
+  std::vector<double> omega_min_, omega_max_;
+  double tau_motor_s_ = 0.0;
+  double lookahead_m_ = 0.0;  ///< pid_lookahead's δ (0: the controller has none)
   int sims_ = 0;
 };
 
@@ -352,10 +574,13 @@ StepAnalysis analyze_step(const std::vector<double>& t_s, const std::vector<doub
   std::vector<double> lobe_peak;  // max |e| between consecutive sign changes
   double peak = 0.0;
   bool positive = true;  // e starts at +1
-  double t10 = -1.0, t90 = -1.0;
+  double t10 = -1.0, t90 = -1.0, t_peak = -1.0;
   for (std::size_t k = k0; k < t_s.size(); ++k) {
     const double e = 1.0 - y[k] / r;
-    a.overshoot = std::max(a.overshoot, -e);
+    if (-e > a.overshoot) {
+      a.overshoot = -e;
+      t_peak = t_s[k];
+    }
     if (t10 < 0.0 && y[k] / r >= 0.1) t10 = t_s[k];
     if (t90 < 0.0 && y[k] / r >= 0.9) t90 = t_s[k];
     if ((positive && e < -kHysteresis) || (!positive && e > kHysteresis)) {
@@ -367,6 +592,8 @@ StepAnalysis analyze_step(const std::vector<double>& t_s, const std::vector<doub
     peak = std::max(peak, std::abs(e));
   }
   if (t10 >= 0.0 && t90 >= 0.0) a.rise_time_s = t90 - t10;
+  if (t90 >= 0.0) a.t90_s = t90 - t_step_s;
+  if (t_peak >= 0.0 && a.overshoot > 0.0) a.peak_time_s = t_peak - t_step_s;
   // lobe_peak[0] is the initial transient (e starts at 1); completed oscillation lobes follow.
   a.lobes = static_cast<int>(lobe_peak.size()) - 1;
   if (a.lobes >= 3) {
@@ -378,6 +605,96 @@ StepAnalysis analyze_step(const std::vector<double>& t_s, const std::vector<doub
         2.0 * (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
   }
   return a;
+}
+
+UltimateResult find_ultimate(const UltimateExperiment& experiment, const UltimateOptions& o) {
+  UltimateResult res;
+  double step = o.step;
+  for (int halving = 0; halving <= o.max_step_halvings; ++halving, step *= 0.5) {
+    bool saturated_early = false;
+    // Unstable at gain k? The growth is measured on the linear part (before any saturation);
+    // a run whose actuators saturate before three half-waves can be measured is undecidable at
+    // this step height.
+    auto unstable = [&](double k, double* period_s) {
+      ++res.runs;
+      const StepResponse full = experiment(k, step);
+      const StepResponse lin = linear_part(full);
+      const StepAnalysis a = analyze_step(lin.t_s, lin.y, step, o.t_step_s);
+      if (period_s && a.period_s > 0.0) *period_s = a.period_s;
+      if (any_saturated(full) && a.lobes < 3) {
+        saturated_early = true;
+        return true;
+      }
+      return lin.diverged || a.growth >= 1.0;
+    };
+    double k_lo = 0.0, k_hi = o.k_start, period = 0.0;
+    while (k_hi <= o.k_max && !unstable(k_hi, &period) && !saturated_early) {
+      k_lo = k_hi;
+      k_hi *= 2.0;
+    }
+    if (saturated_early) continue;
+    if (k_hi > o.k_max) return res;  // no ultimate gain below the bound (not saturation)
+    if (k_lo <= 0.0) k_lo = k_hi / 64.0;
+    while (k_hi / k_lo > o.tolerance && !saturated_early) {
+      const double mid = std::sqrt(k_lo * k_hi);
+      double per = 0.0;
+      if (unstable(mid, &per)) {
+        k_hi = mid;
+        if (per > 0.0) period = per;
+      } else {
+        k_lo = mid;
+      }
+    }
+    if (saturated_early) continue;
+    // A period of a few samples is the sampled loop's Nyquist oscillation (a one-step delay
+    // with direct feed-through), not the dynamics the ZN rule is for: no K_u then.
+    res.found = period > o.min_period_s;
+    res.nyquist = period > 0.0 && !res.found;
+    res.k_u = k_hi;
+    res.t_u_s = period;
+    res.step = step;
+    return res;
+  }
+  res.saturation_limited = true;
+  res.step = step * 2.0;
+  return res;
+}
+
+PidGains3 zn_pid(double k_u, double t_u_s) {
+  const double kp = 0.6 * k_u;
+  return {kp, kp / (0.5 * t_u_s), kp * t_u_s / 8.0};
+}
+double zn_p(double k_u) { return 0.5 * k_u; }
+
+PidGains3 bandwidth_pid(double omega_inner_rad_s, double ratio) {
+  const double wc = omega_inner_rad_s / ratio;
+  return {wc, wc * wc / ratio, 0.0};
+}
+
+OvershootSource overshoot_source(const StepAnalysis& with_integral,
+                                 const StepAnalysis& without_integral, double limit) {
+  if (with_integral.overshoot < limit) return OvershootSource::kNone;
+  return without_integral.overshoot < limit ? OvershootSource::kIntegral
+                                            : OvershootSource::kLoopGain;
+}
+
+PidGains3 refine_pid(const PidGains3& g, OvershootSource source) {
+  PidGains3 out = g;
+  if (source == OvershootSource::kIntegral && g.ki > 0.0) {
+    out.ki = 0.5 * g.ki;
+  } else if (source != OvershootSource::kNone) {
+    const double f = kGainReduction;
+    out.kp = f * g.kp;
+    out.ki = f * f * g.ki;
+  }
+  return out;
+}
+
+void refine_outer(double& kp, double& inner_ki, OvershootSource source) {
+  if (source == OvershootSource::kIntegral && inner_ki > 0.0)
+    inner_ki *= 0.5;
+  else if (source != OvershootSource::kNone)
+    kp *= kGainReduction;
 }
 
 TuneResult tune(const config::ScenarioConfig& scenario, const plugin::Registry& registry,

@@ -81,9 +81,10 @@ body:
   gap_m: 0.03
   skids: {y_m: 0.8, z_m: -1.42, length_m: 2.8, radius_m: 0.08}
   resolution: {fuselage_azimuth: 48, fuselage_polar: 24, tube_around: 16, tube_cap_rings: 4}
+# controller_defaults: every gain written by `evtolsim tune scenarios/dodecarotor_route.yaml --write` and
+# `... dodecarotor_route_jerk.yaml --write` (Ziegler-Nichols + no-overshoot refinement, docs/controllers.md
+# "Tuning"); the limits (lookahead_m, a_max_*, alpha_max) are the scenario's choices, which the
+# tuner's large-step checks respect.
 controller_defaults:
-  jerk_limited: {kd_rate: [5.90595, 5.90595, 0.0503409], kd_vel_xy: 0.77668, kd_vel_z: 2.04711, ki_rate: [100.487, 100.487, 2013.64], ki_vel_xy: 0.0610036, ki_vel_z: 1.56779, kp_att: [6.19426, 6.12753, 2], kp_pos_xy: 0.187313, kp_pos_z: 1.67084, kp_rate: [127.723, 127.723, 128.873], kp_vel_xy: 1.14122, kp_vel_z: 20.2684}
-  # pid_lookahead: tuned attitude and vertical gains shared with jerk_limited (evtolsim tune); the
-  # horizontal velocity PID, kp_pos_xy, limits and look-ahead chosen on the route
-  # (docs/controllers.md "Route refinement"); alpha_max keeps the moment demand within the mixer.
-  pid_lookahead: {kd_rate: [5.90595, 5.90595, 0], kd_vel_xy: 0.3, kd_vel_z: 2.04711, ki_rate: [100.487, 100.487, 0.5], ki_vel_xy: 0.4, ki_vel_z: 1.56779, kp_att: [6.19426, 6.12753, 2], kp_pos_xy: 1.0, kp_pos_z: 1.67084, kp_rate: [127.723, 127.723, 8], kp_vel_xy: 5.0, kp_vel_z: 20.2684, lookahead_m: 3.0, a_max_xy_m_s2: 2.0, a_max_up_m_s2: 2.0, a_max_down_m_s2: 2.0, alpha_max_rad_s2: [4, 4, 2]}
+  jerk_limited: {kd_rate: [5.90595, 5.90595, 0], kd_vel_xy: 1.20756, kd_vel_z: 2.04711, ki_rate: [82.3192, 82.3192, 0.180845], ki_vel_xy: 0.00439949, ki_vel_z: 0.0344761, kp_att: [5.37324, 5.37324, 0.954861], kp_pos_xy: 0.39469, kp_pos_z: 0.487589, kp_rate: [249.46, 249.46, 4.16667], kp_vel_xy: 2.33242, kp_vel_z: 4.25059}
+  pid_lookahead: {kd_rate: [5.90595, 5.90595, 0], kd_vel_xy: 1.25989, kd_vel_z: 5.90214, ki_rate: [82.3192, 82.3192, 0.180845], ki_vel_xy: 0.100535, ki_vel_z: 64.3534, kp_att: [4.94191, 4.94191, 0.954861], kp_pos_xy: 0.816298, kp_pos_z: 1.73362, kp_rate: [249.46, 249.46, 4.16667], kp_vel_xy: 5.69438, kp_vel_z: 311.825, lookahead_m: 3.0, a_max_xy_m_s2: 3.0, a_max_up_m_s2: 2.0, a_max_down_m_s2: 2.0, alpha_max_rad_s2: [4, 4, 2]}

@@ -77,8 +77,10 @@ body:
   gap_m: 0.03
   skids: {y_m: 0.55, z_m: -0.95, length_m: 2.0, radius_m: 0.05}
   resolution: {fuselage_azimuth: 48, fuselage_polar: 24, tube_around: 16, tube_cap_rings: 4}
+# controller_defaults: every gain written by `evtolsim tune scenarios/octorotor_route.yaml --write` and
+# `... octorotor_route_jerk.yaml --write` (Ziegler-Nichols + no-overshoot refinement, docs/controllers.md
+# "Tuning"); the limits (lookahead_m, a_max_*, alpha_max) are the scenario's choices, which the
+# tuner's large-step checks respect.
 controller_defaults:
-  # pid_lookahead: the tuned cascade gains shared with jerk_limited (evtolsim tune); outer-loop
-  # limits and look-ahead chosen on the route (docs/controllers.md "Route refinement").
-  pid_lookahead: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 1.49699, kd_vel_z: 1.81193, ki_rate: [130.231, 128.239, 0.5], ki_vel_xy: 0.425992, ki_vel_z: 2.19968, kp_att: [7.4451, 7.2706, 2], kp_pos_xy: 1.0, kp_pos_z: 1.70742, kp_rate: [130.52, 129.114, 8], kp_vel_xy: 12.777, kp_vel_z: 22.5868, lookahead_m: 3.0, a_max_xy_m_s2: 2.0, a_max_up_m_s2: 2.0, a_max_down_m_s2: 2.0}
-  jerk_limited: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 1.49699, kd_vel_z: 1.81193, ki_rate: [130.231, 128.239, 0.5], ki_vel_xy: 0.425992, ki_vel_z: 2.19968, kp_att: [7.4451, 7.2706, 2], kp_pos_xy: 1.51566, kp_pos_z: 1.70742, kp_rate: [130.52, 129.114, 8], kp_vel_xy: 12.777, kp_vel_z: 22.5868}
+  pid_lookahead: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 0.96788, kd_vel_z: 4.66838, ki_rate: [106.685, 105.054, 0.462963], ki_vel_xy: 0.206244, ki_vel_z: 20.3402, kp_att: [10.5869, 10.5869, 1.54062], kp_pos_xy: 1.13696, kp_pos_z: 1.84565, kp_rate: [254.922, 252.176, 6.66667], kp_vel_xy: 7.14861, kp_vel_z: 311.825, lookahead_m: 3.0, a_max_xy_m_s2: 3.0, a_max_up_m_s2: 2.0, a_max_down_m_s2: 2.0}
+  jerk_limited: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 2.13592, kd_vel_z: 1.81193, ki_rate: [106.685, 105.054, 0.462963], ki_vel_xy: 0.0323345, ki_vel_z: 0.0483715, kp_att: [10.5869, 10.5869, 1.54062], kp_pos_xy: 0.470387, kp_pos_z: 0.584329, kp_rate: [254.922, 252.176, 6.66667], kp_vel_xy: 4.2048, kp_vel_z: 4.7368}

@@ -1,14 +1,29 @@
 #pragma once
-// `evtolsim tune`: Ziegler–Nichols gain tuning on the control model (paper §2.3). For each loop of
-// the cascade, from the inside out (body rate → attitude → vertical speed → altitude →
-// horizontal speed → horizontal position), the loop is made P-only and its gain raised until a
-// small setpoint step no longer decays (ultimate gain K_u, by bisection on the per-period growth
-// of the oscillation amplitude; period T_u from the zero crossings). The PID loops are seeded with
-// the classic rule K_p = 0.6 K_u, T_i = T_u/2, T_d = T_u/8 and the P loops with K_p = 0.5 K_u;
-// then the gains are reduced (K_i halved and K_p × 0.8 per round, so the derivative share grows)
-// until a step in that loop overshoots by less than 1 % of its height.
+// `evtolsim tune`: Ziegler–Nichols gain tuning on the control model (paper §2.3), refined until a
+// step in each loop shows no overshoot. Procedure (docs/controllers.md "Tuning"):
+//  1. Loops from the inside out per axis: body rate → attitude, vertical speed → altitude,
+//     horizontal speed → horizontal position.
+//  2. Ultimate gain K_u and period T_u of the P-only loop (find_ultimate): gain doubled until a
+//     small step no longer decays, then bisected on the per-period growth of the oscillation. The
+//     growth is measured on the response BEFORE any rotor reaches its speed limit: if the
+//     actuators saturate before the oscillation can be measured the step is halved; a boundary
+//     that only exists with saturated rotors is a saturation limit cycle, not K_u.
+//  3. Seed: classic ZN (PID: K_p = 0.6 K_u, T_i = T_u/2, T_d = T_u/8; P: K_p = 0.5 K_u). An outer
+//     P loop is also capped by bandwidth separation, ω_c ≤ ω_inner / N with ω_inner = 2π/T_u of
+//     the loop inside it (N = 4), ω_inner = min(2π/T_u, 2.2/t_rise) of the TUNED inner loop
+//     (t_rise 10–90 %; a first-order loop of bandwidth ω has t_rise = 2.2/ω). A loop without a
+//     linear K_u gets the bandwidth rule ω_c = ω_inner / N (ω_inner: the inner loop's, or 1/τ_motor
+//     for loops that act on the rotors directly), K_p = ω_c, K_i = K_p ω_c / N, K_d = 0.
+//  4. Refinement until BOTH a small linear step (opened limits) and a large, route-sized step
+//     under the scenario's limits overshoot by less than the criterion (1 % of the step). The
+//     cause of an overshoot is found by re-running that step without the integral in question:
+//     if the integral makes it, the PID's K_i (or, for an outer P loop, the inner velocity
+//     loop's K_i) is halved before any proportional gain is cut; otherwise K_p × f with K_d kept
+//     (its damping share grows) and K_i × f² (f = 0.8). A last proportional cut is then bisected
+//     back (3 halvings of log f): the largest K_p within 3 % that meets the criterion.
 // The engine's Simulation runs every experiment in memory (no files).
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -22,22 +37,32 @@ namespace evtol::tune {
 struct LoopResult {
   std::string loop;                     ///< "roll_rate", "roll", ..., "vz", "z", "vx", "x"
   std::string gain_key;                 ///< the controller parameter that holds its P gain
-  bool has_ultimate = false;            ///< an ultimate gain was found below the search bound
+  bool has_ultimate = false;            ///< a linear ultimate gain was found below the bound
+  bool saturation_limited = false;      ///< only a saturation limit cycle was found
+  bool nyquist = false;                 ///< only a sampling (few-step period) oscillation
   double k_u = 0.0;                     ///< ultimate gain
   double t_u_s = 0.0;                   ///< ultimate period
+  double zn_step = 0.0;                 ///< step height of the ZN experiment that found K_u
+  std::string seed_rule;                ///< "ZN", "ZN, bandwidth cap" or "bandwidth (no K_u)"
   double kp = 0.0, ki = 0.0, kd = 0.0;  ///< final gains (ki, kd zero for P loops)
-  double overshoot = 0.0;               ///< of the final step response, fraction of the step
-  double rise_time_s = 0.0;             ///< 10 % → 90 % of the final step response
-  int refinements = 0;                  ///< reduction rounds after the ZN seed
+  double overshoot = 0.0;               ///< small linear step, fraction of the step
+  double large_step = 0.0;              ///< height of the large (limited) step
+  double overshoot_large = 0.0;         ///< large step under the scenario's limits
+  double rise_time_s = 0.0;             ///< 10 % → 90 % of the small step response
+  int refinements = 0;                  ///< reduction rounds after the seed
   int simulations = 0;
+  [[nodiscard]] bool meets(double limit) const {
+    return overshoot < limit && overshoot_large < limit;
+  }
 };
 
 struct TuneOptions {
   /// Axes to tune: any of roll, pitch, yaw, z, x (x also sets y: the horizontal gains are shared).
   std::vector<std::string> axes = {"roll", "pitch", "yaw", "z", "x"};
   double overshoot_limit = 0.01;  ///< the "no overshoot" criterion (fraction of the step)
-  int max_refinements = 16;
-  double k_max = 1e4;  ///< search bound on K_u
+  int max_refinements = 40;
+  double k_max = 1e4;            ///< search bound on K_u
+  double bandwidth_ratio = 3.0;  ///< N: outer crossover ≤ inner bandwidth / N
 };
 
 struct TuneResult {
@@ -74,8 +99,67 @@ struct StepAnalysis {
   int lobes = 0;             ///< completed half-waves of the error after the first zero crossing
   double overshoot = 0.0;    ///< max (y − r)/r after the step, ≥ 0
   double rise_time_s = 0.0;  ///< 10 % → 90 % of r (0 if never reached)
+  double t90_s = 0.0;        ///< from the step to the first 90 % of r (0 if never reached)
+  double peak_time_s = 0.0;  ///< from the step to the largest overshoot (0 if none)
 };
 StepAnalysis analyze_step(const std::vector<double>& t_s, const std::vector<double>& y, double r,
                           double t_step_s);
+
+// ------------------------------------------------------------------ the method's pieces
+/// Response of one experiment: samples and, per sample, whether an actuator was at its limit.
+struct StepResponse {
+  std::vector<double> t_s, y;
+  std::vector<char> saturated;  ///< empty: never saturated
+  bool diverged = false;
+};
+/// A P-only closed-loop experiment: gain k, step height `step` applied at t_step_s.
+using UltimateExperiment = std::function<StepResponse(double k, double step)>;
+
+struct UltimateOptions {
+  double k_start = 1.0;
+  double k_max = 1e4;
+  double step = 0.01;  ///< first step height; halved while the actuators saturate
+  double t_step_s = 0.2;
+  int max_step_halvings = 12;
+  double tolerance = 1.02;    ///< bisection on log K until k_hi / k_lo below this
+  double min_period_s = 0.0;  ///< periods up to this are a sampling artefact (5 time steps)
+};
+struct UltimateResult {
+  bool found = false;               ///< a linear K_u (measured without saturation)
+  bool saturation_limited = false;  ///< the actuators saturated at every step size tried
+  bool nyquist = false;             ///< the only oscillation had a period of a few time steps
+  double k_u = 0.0, t_u_s = 0.0;
+  double step = 0.0;  ///< the step height the result was found with
+  int runs = 0;
+};
+/// Ziegler–Nichols ultimate-gain search (Ziegler & Nichols, Trans. ASME 64, 1942; Åström &
+/// Hägglund 2006 §6.2): see the file comment, step 2.
+UltimateResult find_ultimate(const UltimateExperiment& experiment, const UltimateOptions& options);
+
+struct PidGains3 {
+  double kp = 0.0, ki = 0.0, kd = 0.0;
+};
+/// Classic ZN seeds: PID K_p = 0.6 K_u, K_i = K_p/(T_u/2), K_d = K_p T_u/8; P: K_p = 0.5 K_u.
+PidGains3 zn_pid(double k_u, double t_u_s);
+double zn_p(double k_u);
+/// Bandwidth rule for a loop without a linear K_u: ω_c = ω_inner/N, K_p = ω_c, K_i = K_p ω_c/N.
+PidGains3 bandwidth_pid(double omega_inner_rad_s, double ratio);
+
+/// What makes an overshoot, decided by experiment: the same step is re-run with the integral
+/// term in question set to zero (the loop's own K_i, or for an outer P loop the inner velocity
+/// loop's K_i). If that run meets the criterion the integral zero is the cause, else the loop
+/// gain against the lags.
+enum class OvershootSource { kNone, kIntegral, kLoopGain };
+OvershootSource overshoot_source(const StepAnalysis& with_integral,
+                                 const StepAnalysis& without_integral, double limit);
+/// Reduction factor of a loop-gain overshoot.
+constexpr double kGainReduction = 0.8;
+/// One refinement round of a PID loop: integral → K_i halved; loop gain → K_p × f, K_d kept (the
+/// derivative acts on the measurement, so its damping share grows: ζ ∝ (1 + K_d)/√K_p on an
+/// integrating plant with a lag), K_i × f² (K_i/K_p² kept, which sets the integral's own share).
+PidGains3 refine_pid(const PidGains3& g, OvershootSource source);
+/// One refinement round of an outer P loop `kp` around a velocity PID whose integral gain is
+/// `inner_ki` (both updated in place): integral → inner K_i halved; loop gain → K_p × f.
+void refine_outer(double& kp, double& inner_ki, OvershootSource source);
 
 }  // namespace evtol::tune
