@@ -81,23 +81,11 @@ YAML::Node emit_route(const RouteConfig& route) {
 }  // namespace detail
 
 RouteConfig load_route(const fs::path& file, DiagnosticList& diags) {
-  RouteConfig route;
-  route.file = file;
-  try {
-    const YamlDocument doc = YamlDocument::load_file(file);
-    MapReader r = doc.root_map(diags);
-    route = detail::read_route(r, file);
-  } catch (const ConfigError& e) {
-    for (const auto& d : e.diagnostics()) diags.add(d);
-  }
-  return route;
+  return load_root_map<RouteConfig>(file, diags, [&](MapReader& r) { return detail::read_route(r, file); });
 }
 
 RouteConfig load_route(const fs::path& file) {
-  DiagnosticList diags;
-  RouteConfig route = load_route(file, diags);
-  diags.throw_if_any();
-  return route;
+  return load_root_map_or_throw<RouteConfig>(file, [&](MapReader& r) { return detail::read_route(r, file); });
 }
 
 }  // namespace evtol::config

@@ -465,23 +465,11 @@ YAML::Node emit_vehicle(const VehicleConfig& v) {
 }  // namespace detail
 
 VehicleConfig load_vehicle(const fs::path& file, DiagnosticList& diags) {
-  VehicleConfig v;
-  v.file = file;
-  try {
-    const YamlDocument doc = YamlDocument::load_file(file);
-    MapReader r = doc.root_map(diags);
-    v = detail::read_vehicle(r, file);
-  } catch (const ConfigError& e) {
-    for (const auto& d : e.diagnostics()) diags.add(d);
-  }
-  return v;
+  return load_root_map<VehicleConfig>(file, diags, [&](MapReader& r) { return detail::read_vehicle(r, file); });
 }
 
 VehicleConfig load_vehicle(const fs::path& file) {
-  DiagnosticList diags;
-  VehicleConfig v = load_vehicle(file, diags);
-  diags.throw_if_any();
-  return v;
+  return load_root_map_or_throw<VehicleConfig>(file, [&](MapReader& r) { return detail::read_vehicle(r, file); });
 }
 
 }  // namespace evtol::config

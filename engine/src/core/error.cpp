@@ -5,7 +5,6 @@
 namespace evtol {
 
 std::string SourceLocation::str() const {
-  // Appended piecewise: `":" + std::to_string(n)` trips GCC 12's false -Wrestrict (PR 105651).
   std::string s = file;
   if (line > 0) {
     s += ':';

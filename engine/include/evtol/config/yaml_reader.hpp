@@ -14,6 +14,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "evtol/core/error.hpp"
@@ -138,5 +139,30 @@ class MapReader {
 
 /// Levenshtein-closest candidate within a small distance, or "".
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
+
+/// Loads `file` and reads its root mapping with `read(MapReader&) -> Config`; syntax and reading
+/// errors go to `diags` (the result is then partial). Config::file is set to `file`.
+template <class Config, class Read>
+Config load_root_map(const std::filesystem::path& file, DiagnosticList& diags, Read&& read) {
+  Config c;
+  c.file = file;
+  try {
+    const YamlDocument doc = YamlDocument::load_file(file);
+    MapReader r = doc.root_map(diags);
+    c = read(r);
+  } catch (const ConfigError& e) {
+    for (const auto& d : e.diagnostics()) diags.add(d);
+  }
+  return c;
+}
+
+/// load_root_map that throws one ConfigError with every diagnostic, if there is any.
+template <class Config, class Read>
+Config load_root_map_or_throw(const std::filesystem::path& file, Read&& read) {
+  DiagnosticList diags;
+  Config c = load_root_map<Config>(file, diags, std::forward<Read>(read));
+  diags.throw_if_any();
+  return c;
+}
 
 }  // namespace evtol::config
