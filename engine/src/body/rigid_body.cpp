@@ -10,10 +10,16 @@ RigidBody::RigidBody(const RigidBodyParams& params)
 
 Eigen::Vector3d RigidBody::acc_world_m_s2(const RigidBodyState& s,
                                           const Eigen::Vector3d& force_body_N) const {
-  // Stage quaternions are not unit; rotate with the normalised one.
-  const Eigen::Matrix3d r_world_from_body = s.quat_world_from_body.normalized().toRotationMatrix();
+  // Stage quaternions are not unit; rotate with the normalised one without forming it or R:
+  // R(q/|q|) v = v + (2/|q|^2) (w c + u × c), c = u × v, q = (w, u) (Rodrigues' formula in
+  // quaternion form, Diebel 2006 eq. 125 divided by |q|^2).
+  const Eigen::Quaterniond& q = s.quat_world_from_body;
+  const Eigen::Vector3d u = q.vec();
+  const Eigen::Vector3d c = u.cross(force_body_N);
+  const Eigen::Vector3d force_world =
+      force_body_N + (2.0 / q.squaredNorm()) * (q.w() * c + u.cross(c));
   // Newton: m dv/dt = R F_b + m g (Goldstein §5.5).
-  Eigen::Vector3d acc = r_world_from_body * force_body_N / params_.mass_kg;
+  Eigen::Vector3d acc = force_world / params_.mass_kg;
   acc.z() -= params_.gravity_m_s2;
   return acc;
 }
