@@ -18,6 +18,7 @@
 #include <string>
 
 #include "evtol/controllers/attitude.hpp"
+#include "evtol/controllers/checkpoint.hpp"
 #include "evtol/controllers/pid.hpp"
 
 namespace evtol::controllers {
@@ -243,6 +244,31 @@ class CascadeCore {
   /// acceleration is commanded and the thrust is T = m (g + a_z)/b_z,up so that the vertical force
   /// holds at any (externally fixed) tilt.
   void set_altitude_only(bool on) { altitude_only_ = on; }
+
+  /// Checkpoint of everything that makes the next output (integrators, filters, previous values);
+  /// gains and limits are configuration and come from the parameters.
+  void save(StateWriter& w) const {
+    for (int i = 0; i < 3; ++i) {
+      w.put<double>(vel_pid_[i].integral());
+      w.put<double>(rate_pid_[i].integral());
+      w.put<double>(acc_filter_[i].value());
+      w.put<double>(omega_dot_filter_[i].value());
+    }
+    w.put_vec3(omega_prev_);
+    w.put_vec3(acc_cmd_prev_);
+    w.put_bool(first_);
+  }
+  void load(StateReader& r) {
+    for (int i = 0; i < 3; ++i) {
+      vel_pid_[i].set_integral(r.get<double>("vel_integral"));
+      rate_pid_[i].set_integral(r.get<double>("rate_integral"));
+      acc_filter_[i].reset(r.get<double>("acc_filter"));
+      omega_dot_filter_[i].reset(r.get<double>("omega_dot_filter"));
+    }
+    r.get_vec3(omega_prev_, "omega_prev");
+    r.get_vec3(acc_cmd_prev_, "acc_cmd_prev");
+    first_ = r.get_bool("first_step");
+  }
 
   [[nodiscard]] const CascadeGains& gains() const { return gains_; }
   [[nodiscard]] const CascadeLimits& limits() const { return limits_; }

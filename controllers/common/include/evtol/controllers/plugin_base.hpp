@@ -9,10 +9,12 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "evtol/controllers/cascade.hpp"
+#include "evtol/controllers/checkpoint.hpp"
 #include "evtol/controllers/references.hpp"
 
 namespace evtol::controllers {
@@ -183,8 +185,9 @@ class CascadeController : public evtol::sdk::Controller {
     ref_.reset(r, in.pos_world_m, rpy.z());
   }
 
-  void update(const evtol_state& s, const evtol_route_view& /*route*/, double dt_s,
+  void update(const evtol_state& s, const evtol_route_view& route, double dt_s,
               evtol_command& out) override {
+    ref_.set_route_view(&route);
     const StateIn in = state_from(s);
     RouteStatus status;
     const Reference ref = advance(ref_, in.pos_world_m, dt_s, status);
@@ -199,6 +202,33 @@ class CascadeController : public evtol::sdk::Controller {
     }
     out.active_waypoint = status.active_waypoint;
     out.route_complete = route_mode_ && status.complete ? 1 : 0;
+  }
+
+  /// Checkpoint format version: bump on any change of the layout below.
+  static constexpr std::uint32_t kCheckpointVersion = 1;
+
+  /// Everything that makes the next output: the loops' integrators, filters and previous values,
+  /// the reference (route copy, active waypoint, S-curve state) and the step-test clock origin.
+  [[nodiscard]] std::vector<std::uint8_t> save_state() const override {
+    StateWriter w;
+    w.put<double>(t0_s_);
+    core_.save(w);
+    ref_.save(w);
+    return w.finish(ctx_.plugin_name(), kCheckpointVersion);
+  }
+  /// Refuses (std::runtime_error) a buffer of another plugin, version or size, or a corrupt one;
+  /// the instance is unchanged then.
+  void restore_state(const std::vector<std::uint8_t>& state) override {
+    StateReader r(state, ctx_.plugin_name(), kCheckpointVersion);
+    CascadeCore core = core_;
+    Ref ref = ref_;
+    const double t0 = r.get<double>("t0");
+    core.load(r);
+    ref.load(r);
+    r.finish();
+    t0_s_ = t0;
+    core_ = core;
+    ref_ = ref;
   }
 
  protected:

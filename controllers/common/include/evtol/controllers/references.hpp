@@ -75,6 +75,24 @@ class LookaheadReference {
 
   [[nodiscard]] const RouteTracker& tracker() const { return tracker_; }
 
+  /// The engine's route view of this step (for the speed hints): also valid after a restore.
+  void set_route_view(const evtol_route_view* route) {
+    if (has_route_) route_ = route;
+  }
+  void save(StateWriter& w) const {
+    w.put_bool(has_route_);
+    w.put_vec3(hold_world_m_);
+    w.put<double>(yaw_rad_);
+    tracker_.save(w);
+  }
+  void load(StateReader& r) {
+    has_route_ = r.get_bool("has_route");
+    r.get_vec3(hold_world_m_, "hold_point");
+    yaw_rad_ = r.get<double>("hold_yaw");
+    tracker_.load(r);
+    r.require(!has_route_ || tracker_.size() >= 2, "a route of fewer than two waypoints");
+  }
+
  private:
   double lookahead_m_ = 3.0;
   bool use_hints_ = true;
@@ -152,6 +170,39 @@ class SCurveReference {
 
   [[nodiscard]] const Eigen::Vector3d& jerk_world_m_s3() const { return jerk_world_m_s3_; }
   [[nodiscard]] const SCurve& curve() const { return curve_; }
+
+  /// The engine's route view of this step (for the speed hints): also valid after a restore.
+  void set_route_view(const evtol_route_view* route) {
+    if (has_route_) route_ = route;
+  }
+  void save(StateWriter& w) const {
+    w.put_bool(has_route_);
+    w.put_vec3(hold_world_m_);
+    w.put<double>(yaw_rad_);
+    tracker_.save(w);
+    w.put<std::uint64_t>(segment_end_);
+    w.put_vec3(seg_start_);
+    w.put_vec3(t_hat_);
+    w.put_vec3(jerk_world_m_s3_);
+    curve_.save(w);
+    w.put<double>(t_seg_s_);
+  }
+  void load(StateReader& r) {
+    has_route_ = r.get_bool("has_route");
+    r.get_vec3(hold_world_m_, "hold_point");
+    yaw_rad_ = r.get<double>("hold_yaw");
+    tracker_.load(r);
+    r.require(!has_route_ || tracker_.size() >= 2, "a route of fewer than two waypoints");
+    const auto end = r.get<std::uint64_t>("segment_end");
+    r.require(!has_route_ || (end >= 1 && end < tracker_.size()),
+              "segment end " + std::to_string(end) + " outside the route");
+    segment_end_ = static_cast<std::size_t>(end);
+    r.get_vec3(seg_start_, "segment_start");
+    r.get_vec3(t_hat_, "segment_direction");
+    r.get_vec3(jerk_world_m_s3_, "reference_jerk");
+    curve_.load(r);
+    t_seg_s_ = r.get<double>("segment_time");
+  }
 
  private:
   void start_segment(std::size_t end_index, const Eigen::Vector3d& from_world_m) {

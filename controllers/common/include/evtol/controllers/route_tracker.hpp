@@ -8,6 +8,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "evtol/controllers/checkpoint.hpp"
+
 namespace evtol::controllers {
 
 /// Result of one look-ahead query.
@@ -99,6 +101,33 @@ class RouteTracker {
     return headings_[std::min(i, headings_.size() - 1)];
   }
   [[nodiscard]] double active_heading_rad() const { return heading_rad(active_); }
+
+  /// Checkpoint: the waypoints and headings (a copy of the route) and the switch state.
+  void save(StateWriter& w) const {
+    w.put<std::uint64_t>(waypoints_.size());
+    for (const auto& p : waypoints_) w.put_vec3(p);
+    for (double h : headings_) w.put<double>(h);
+    w.put<double>(initial_yaw_rad_);
+    w.put<double>(threshold_m_);
+    w.put<std::uint64_t>(active_);
+    w.put_bool(complete_);
+  }
+  void load(StateReader& r) {
+    const auto n = r.get<std::uint64_t>("waypoint_count");
+    r.require(n <= 1000000, "implausible waypoint count " + std::to_string(n));
+    waypoints_.assign(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
+    for (auto& p : waypoints_) r.get_vec3(p, "waypoint");
+    headings_.assign(static_cast<std::size_t>(n), 0.0);
+    for (double& h : headings_) h = r.get<double>("heading");
+    initial_yaw_rad_ = r.get<double>("initial_yaw");
+    threshold_m_ = r.get<double>("switch_threshold");
+    const auto active = r.get<std::uint64_t>("active_waypoint");
+    r.require(n < 2 || (active >= 1 && active < n), "active waypoint " + std::to_string(active) +
+                                                        " outside the route of " +
+                                                        std::to_string(n) + " waypoints");
+    active_ = static_cast<std::size_t>(n < 2 ? 1 : active);
+    complete_ = r.get_bool("route_complete");
+  }
 
  private:
   void compute_headings(double initial_yaw_rad) {

@@ -7,6 +7,8 @@
 #include <array>
 #include <cmath>
 
+#include "evtol/controllers/checkpoint.hpp"
+
 namespace evtol::controllers {
 
 struct SCurveSample {
@@ -68,6 +70,31 @@ class SCurve {
       t0 += durations_[k];
     }
     return {length_m_, 0.0, 0.0, 0.0};
+  }
+
+  /// Checkpoint of the planned profile (bit for bit, so sampling continues identically).
+  void save(StateWriter& w) const {
+    for (double v : {length_m_, j_, peak_v_m_s_, total_s_}) w.put<double>(v);
+    for (std::size_t k = 0; k < 7; ++k) {
+      w.put<double>(durations_[k]);
+      w.put<double>(jerks_[k]);
+      w.put<double>(starts_[k].s);
+      w.put<double>(starts_[k].v);
+      w.put<double>(starts_[k].a);
+    }
+  }
+  void load(StateReader& r) {
+    length_m_ = r.get<double>("scurve_length");
+    j_ = r.get<double>("scurve_jerk");
+    peak_v_m_s_ = r.get<double>("scurve_peak_speed");
+    total_s_ = r.get<double>("scurve_duration");
+    for (std::size_t k = 0; k < 7; ++k) {
+      durations_[k] = r.get<double>("scurve_phase_duration");
+      jerks_[k] = r.get<double>("scurve_phase_jerk");
+      starts_[k].s = r.get<double>("scurve_phase_start");
+      starts_[k].v = r.get<double>("scurve_phase_start");
+      starts_[k].a = r.get<double>("scurve_phase_start");
+    }
   }
 
  private:
