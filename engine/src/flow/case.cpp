@@ -106,6 +106,10 @@ Case read_case(const config::YamlDocument& doc, DiagnosticList& diags) {
     s->optional_enum("limiter", lim, {"none", "barth_jespersen", "venkatakrishnan"});
     c.scheme.limiter = lim == "none" ? Limiter::none : lim == "barth_jespersen" ? Limiter::barth_jespersen : Limiter::venkatakrishnan;
     s->optional("venkat_k", c.scheme.venkat_k, Range::non_negative());
+    std::string grad = "least_squares";
+    s->optional_enum("gradient", grad, {"least_squares", "green_gauss"});
+    c.scheme.gradient = grad == "green_gauss" ? Gradient::green_gauss : Gradient::least_squares;
+    s->optional("gg_corrections", c.scheme.gg_corrections, Range::closed(0, 8));
     if (auto e = s->optional_map("entropy_fix")) {
       e->optional("epsilon", c.scheme.entropy_fix.epsilon, Range::non_negative());
       std::string sc = "spectral_radius";

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 #include <fmt/format.h>
@@ -110,6 +111,24 @@ EulerSolver::EulerSolver(const mesh::TetMesh& mesh, SchemeOptions scheme, std::v
     cell_h3_[sz(c)] = kh * kh * kh;
   }
 
+  if (scheme_.gradient == Gradient::green_gauss) {
+    // w_f = a w_owner + (1 - a) w_neighbour with a = d_n / (d_o + d_n), d the normal distance of
+    // each centroid to the face plane: linear interpolation along the face normal.
+    gg_owner_w_.resize(sz(ni_));
+    for (int f = 0; f < ni_; ++f) {
+      const double* S = &mesh.face_area[3 * sz(f)];
+      const double* xf = &mesh.face_centroid[3 * sz(f)];
+      const double* xo = &mesh.cell_centroid[3 * sz(mesh.face_owner[sz(f)])];
+      const double* xn = &mesh.cell_centroid[3 * sz(mesh.face_neighbour[sz(f)])];
+      const double dov =
+          std::abs((xf[0] - xo[0]) * S[0] + (xf[1] - xo[1]) * S[1] + (xf[2] - xo[2]) * S[2]);
+      const double dnv =
+          std::abs((xf[0] - xn[0]) * S[0] + (xf[1] - xn[1]) * S[1] + (xf[2] - xn[2]) * S[2]);
+      gg_owner_w_[sz(f)] = dov + dnv > 0 ? dnv / (dov + dnv) : 0.5;
+    }
+    if (scheme_.gg_corrections > 0) gg_tmp_.resize(15 * sz(nc_));
+  }
+
   q_.assign(5 * sz(nc_), 0.0);
   w_.resize(5 * sz(nc_));
   wb_.resize(5 * sz(nb_));
@@ -123,8 +142,9 @@ EulerSolver::EulerSolver(const mesh::TetMesh& mesh, SchemeOptions scheme, std::v
 
 std::size_t EulerSolver::memory_bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return b(bface_bc_) + b(face_mag_) + b(ghost_x_) + b(lsq_inv_) + b(cell_h3_) + b(vg_) + b(q_) + b(w_) + b(wb_) +
-         b(grad_) + b(psi_) + b(flux_) + b(lambda_) + b(q0_) + b(r0_) + b(r1_) + b(rn_) + b(dtc_) + b(g1_);
+  return b(bface_bc_) + b(face_mag_) + b(ghost_x_) + b(lsq_inv_) + b(cell_h3_) + b(gg_owner_w_) +
+         b(gg_tmp_) + b(vg_) + b(q_) + b(w_) + b(wb_) + b(grad_) + b(psi_) + b(flux_) + b(lambda_) +
+         b(q0_) + b(r0_) + b(r1_) + b(rn_) + b(dtc_) + b(g1_);
 }
 
 std::vector<double> EulerSolver::primitive() const {
@@ -272,6 +292,109 @@ void EulerSolver::least_squares_gradient(const double* w, const double* wb, doub
   }
 }
 
+void EulerSolver::green_gauss_gradient(const double* w, const double* wb, double* grad) const {
+  // grad_c = (1/V_c) sum_f w_f S_f (outward S) [Blazek, CFD Principles and Applications, §5.3,
+  // Green-Gauss approach]. Pass 0 takes w_f at x_p, where the centroid-centroid line crosses the
+  // face plane: w_p = a w_o + (1 - a) w_n, exact for linear fields but at x_p, not at the face
+  // centroid x_f, so the gradient is inconsistent on skewed cells (33 % error on a Kuhn grid).
+  // Each further pass adds the skewness correction (grad_o + grad_n)/2 . (x_f - x_p) with the
+  // previous pass's gradients [e.g. Mathur & Murthy, Numer. Heat Transfer B 31 (1997) 195].
+  const std::int32_t* nbr = mesh_.cell_nbr.data();
+  const std::int32_t* cface = mesh_.cell_face.data();
+  const std::int8_t* csign = mesh_.cell_face_sign.data();
+  const double* area = mesh_.face_area.data();
+  const double* xface = mesh_.face_centroid.data();
+  const double* xcell = mesh_.cell_centroid.data();
+  const double* xghost = ghost_x_.data();
+  const double* vol = mesh_.cell_volume.data();
+  const double* aw = gg_owner_w_.data();
+  const std::uint8_t* bbc = bface_bc_.data();
+  const double* mag = face_mag_.data();
+  const int passes = 1 + std::max(0, scheme_.gg_corrections);
+  if (gg_owner_w_.size() != sz(ni_))
+    throw std::logic_error("green_gauss_gradient needs SchemeOptions::gradient = green_gauss");
+  if (passes > 1 && gg_tmp_.size() < 15 * sz(nc_)) gg_tmp_.resize(15 * sz(nc_));
+  // the last pass writes grad; earlier ones alternate so that pass p reads what p-1 wrote
+  double* bufs[2] = {grad, gg_tmp_.data()};
+  for (int pass = 0; pass < passes; ++pass) {
+    double* out = bufs[(passes - 1 - pass) % 2];
+    const double* prev = pass > 0 ? bufs[(passes - pass) % 2] : nullptr;
+#pragma omp parallel for schedule(static)
+    for (int c = 0; c < nc_; ++c) {
+      const double* wc = w + 5 * sz(c);
+      const double* xc = xcell + 3 * sz(c);
+      double gs[15] = {};
+      for (int k = 0; k < 4; ++k) {
+        const int nb = nbr[4 * sz(c) + k];
+        const int f = cface[4 * sz(c) + k];
+        const double s = csign[4 * sz(c) + k];
+        const double* xf = xface + 3 * sz(f);
+        double wf[5];
+        if (nb >= 0) {
+          const double a = s > 0 ? aw[f] : 1.0 - aw[f];  // this cell's weight
+          const double* wn = w + 5 * sz(nb);
+          for (int v = 0; v < 5; ++v) wf[v] = a * wc[v] + (1.0 - a) * wn[v];
+          if (prev) {
+            const double* xn = xcell + 3 * sz(nb);
+            double r[3];
+            for (int d = 0; d < 3; ++d) r[d] = xf[d] - (a * xc[d] + (1.0 - a) * xn[d]);
+            const double* go = prev + 15 * sz(c);
+            const double* gn = prev + 15 * sz(nb);
+            for (int v = 0; v < 5; ++v)
+              wf[v] +=
+                  0.5 * ((go[3 * v] + gn[3 * v]) * r[0] + (go[3 * v + 1] + gn[3 * v + 1]) * r[1] +
+                         (go[3 * v + 2] + gn[3 * v + 2]) * r[2]);
+          }
+        } else {
+          const int b = -nb - 1;
+          const double* wg = wb + 5 * sz(b);
+          const BcType t = bc_[bbc[b]].type;
+          if (t == BcType::slip_wall || t == BcType::symmetry) {
+            // wall state (w + mirror(w))/2 at the foot of the normal x_p = (x_c + x_ghost)/2,
+            // corrected to the face centroid with the wall-projected cell gradient
+            for (int v = 0; v < 5; ++v) wf[v] = 0.5 * (wc[v] + wg[v]);
+            if (prev) {
+              const double* xg = xghost + 3 * sz(b);
+              double r[3];
+              for (int d = 0; d < 3; ++d) r[d] = xf[d] - 0.5 * (xc[d] + xg[d]);
+              const double* gc = prev + 15 * sz(c);
+              double dw[5];
+              for (int v = 0; v < 5; ++v)
+                dw[v] = gc[3 * v] * r[0] + gc[3 * v + 1] * r[1] + gc[3 * v + 2] * r[2];
+              const double* S = area + 3 * sz(f);
+              const double im = 1.0 / mag[f];
+              const double dun = (dw[1] * S[0] + dw[2] * S[1] + dw[3] * S[2]) * im;
+              dw[1] -= dun * S[0] * im;
+              dw[2] -= dun * S[1] * im;
+              dw[3] -= dun * S[2] * im;
+              for (int v = 0; v < 5; ++v) wf[v] += dw[v];
+            }
+          } else {
+            for (int v = 0; v < 5; ++v) wf[v] = wg[v];  // the ghost value sits at the face centroid
+          }
+        }
+        const double* S = area + 3 * sz(f);
+        for (int v = 0; v < 5; ++v) {
+          const double ws = s * wf[v];
+          gs[3 * v + 0] += ws * S[0];
+          gs[3 * v + 1] += ws * S[1];
+          gs[3 * v + 2] += ws * S[2];
+        }
+      }
+      const double iv = 1.0 / vol[c];
+      double* g = out + 15 * sz(c);
+      for (int i = 0; i < 15; ++i) g[i] = gs[i] * iv;
+    }
+  }
+}
+
+void EulerSolver::gradient(const double* w, const double* wb, double* grad) const {
+  if (scheme_.gradient == Gradient::green_gauss)
+    green_gauss_gradient(w, wb, grad);
+  else
+    least_squares_gradient(w, wb, grad);
+}
+
 void EulerSolver::compute_limiter(const double* w, const double* wb, const double* grad, double* psi) const {
   const Limiter lim = scheme_.limiter;
   if (lim == Limiter::none) {
@@ -329,7 +452,7 @@ void EulerSolver::residual(const double* q, double* R, double* lambda) {
   for (int b = 0; b < nb; ++b) boundary_state(b, w + 5 * sz(owner[ni + b]), wb + 5 * sz(b));
   const bool second = scheme_.order >= 2;
   if (second) {
-    least_squares_gradient(w, wb, grad_.data());
+    gradient(w, wb, grad_.data());
     compute_limiter(w, wb, grad_.data(), psi_.data());
   }
   const double* __restrict grad = second ? grad_.data() : nullptr;

@@ -230,3 +230,107 @@ TEST(Solver, DeterministicAcrossThreadCounts) {
   EXPECT_EQ(a, b);  // bitwise: no reduction order depends on the thread count
   EXPECT_EQ(a, c);
 }
+
+namespace {
+/// Largest face increment |r_f . grad_c| over the largest neighbour difference max_k |w_k - w_c|
+/// (cells with a boundary face are skipped), for random cell values: the reconstruction gain.
+double reconstruction_gain(const mesh::TetMesh& m, Gradient gr) {
+  SchemeOptions sch;
+  sch.gradient = gr;
+  std::vector<BoundaryCondition> bcs(m.boundary_names.size());
+  for (auto& bc : bcs) bc.type = BcType::supersonic_outflow;
+  EulerSolver s(m, sch, bcs);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.5, 1.5);
+  std::vector<double> w(5 * static_cast<std::size_t>(m.n_cells())),
+      wb(5 * static_cast<std::size_t>(m.n_boundary_faces()));
+  std::vector<double> g(15 * static_cast<std::size_t>(m.n_cells()));
+  double gain = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    for (double& x : w) x = u(rng);
+    for (double& x : wb) x = u(rng);
+    s.gradient(w.data(), wb.data(), g.data());
+    for (int c = 0; c < m.n_cells(); ++c) {
+      double dmax = 0;
+      bool interior = true;
+      for (int k = 0; k < 4; ++k) {
+        const int nb = m.cell_nbr[4 * c + k];
+        if (nb < 0)
+          interior = false;
+        else
+          dmax = std::max(dmax, std::abs(w[5 * nb] - w[5 * c]));
+      }
+      if (!interior) continue;
+      for (int k = 0; k < 4; ++k) {
+        const double* xf = &m.face_centroid[3 * static_cast<std::size_t>(m.cell_face[4 * c + k])];
+        const double* xc = &m.cell_centroid[3 * c];
+        const double dw = g[15 * c] * (xf[0] - xc[0]) + g[15 * c + 1] * (xf[1] - xc[1]) +
+                          g[15 * c + 2] * (xf[2] - xc[2]);
+        gain = std::max(gain, std::abs(dw) / dmax);
+      }
+    }
+  }
+  return gain;
+}
+}  // namespace
+
+TEST(Gradient, GreenGaussConsistentForLinearFields) {
+  // Plain Green-Gauss (face value where the centroid-centroid line crosses the face) is not
+  // consistent on tets, not even on the regular Kuhn grid; the skewness-correction passes fix it.
+  for (double perturb : {0.0, 0.15}) {
+    const mesh::TetMesh m = perturbed_box(6, perturb);
+    std::vector<BoundaryCondition> bcs(m.boundary_names.size());
+    for (auto& bc : bcs) bc.type = BcType::farfield;  // ghost values at face centroids
+    double prev_mean = 1.0;
+    for (int corr : {0, 1, 2, 4}) {
+      SchemeOptions sch;
+      sch.gradient = Gradient::green_gauss;
+      sch.gg_corrections = corr;
+      EulerSolver s(m, sch, bcs);
+      const double a[4] = {1, 0.4, -0.7, 1.1};
+      std::vector<double> w(5 * static_cast<std::size_t>(m.n_cells())),
+          wb(5 * static_cast<std::size_t>(m.n_boundary_faces()));
+      std::vector<double> g(15 * static_cast<std::size_t>(m.n_cells()));
+      auto lin = [&](const double* x) { return a[0] + a[1] * x[0] + a[2] * x[1] + a[3] * x[2]; };
+      for (int c = 0; c < m.n_cells(); ++c)
+        for (int v = 0; v < 5; ++v) w[5 * c + v] = lin(&m.cell_centroid[3 * c]);
+      for (int b = 0; b < m.n_boundary_faces(); ++b)
+        for (int v = 0; v < 5; ++v)
+          wb[5 * b + v] = lin(&m.face_centroid[3 * (m.n_interior_faces + b)]);
+      s.green_gauss_gradient(w.data(), wb.data(), g.data());
+      const double amag = std::sqrt(a[1] * a[1] + a[2] * a[2] + a[3] * a[3]);
+      double emax = 0, emean = 0;
+      for (int c = 0; c < m.n_cells(); ++c) {
+        double e2 = 0;
+        for (int k = 0; k < 3; ++k) e2 += std::pow(g[15 * c + 3 * 4 + k] - a[1 + k], 2);
+        emax = std::max(emax, std::sqrt(e2) / amag);
+        emean += std::sqrt(e2) / amag / m.n_cells();
+      }
+      std::printf(
+          "perturb %.2f corrections %d: Green-Gauss relative gradient error mean %.3f max %.3f\n",
+          perturb, corr, emean, emax);
+      // measured: mean 0.32 -> 0.039 -> 0.006 -> 0.000 (regular), 0.34 -> 0.049 -> 0.011 -> 0.002
+      // (jittered) for 0, 1, 2, 4 passes; each pass must cut the error
+      if (corr > 0) {
+        EXPECT_LT(emean, 0.25 * prev_mean) << corr << " corrections";
+      }
+      if (corr == 2) {
+        EXPECT_LT(emean, 0.02);
+        EXPECT_LT(emax, 0.1);
+      }
+      prev_mean = emean;
+    }
+  }
+}
+
+TEST(Gradient, GreenGaussReconstructionDoesNotAmplify) {
+  // The 4-neighbour least-squares stencil amplifies (face increment above the largest neighbour
+  // difference): that is what made unlimited MUSCL blow up on the sphere; Green-Gauss does not.
+  const mesh::TetMesh m = perturbed_box(6, 0.15);
+  const double lsq = reconstruction_gain(m, Gradient::least_squares);
+  const double gg = reconstruction_gain(m, Gradient::green_gauss);
+  std::printf("reconstruction gain on a perturbed box: least squares %.2f, Green-Gauss %.2f\n", lsq,
+              gg);
+  EXPECT_LT(gg, 1.0);
+  EXPECT_LT(gg, lsq);
+}

@@ -3,8 +3,9 @@
 //
 // Residual (one evaluation):
 //   1. primitives per cell (+ positivity check), boundary ghost states per boundary face;
-//   2. (2nd order) weighted least-squares gradients of the primitives, w = 1/|d|^2, and a
-//      cell limiter (Venkatakrishnan by default, or Barth-Jespersen);
+//   2. (2nd order) cell gradients of the primitives (weighted least squares, w = 1/|d|^2, by
+//      default, or Green-Gauss) and a cell limiter (Venkatakrishnan by default, Barth-Jespersen,
+//      or none);
 //   3. face loop: MUSCL face states, Roe flux with Harten's fix on faces with normal speed V_g;
 //      each face writes only its own flux slot;
 //   4. cell loop: each cell gathers its 4 face fluxes with their signs.
@@ -21,6 +22,12 @@ namespace evtol::flow {
 
 enum class Limiter { none, barth_jespersen, venkatakrishnan };
 
+/// Cell-gradient reconstruction. The 4-neighbour least-squares stencil of a tetrahedron can
+/// amplify: the face increment r_f . grad reaches 2.3 times the largest neighbour difference on
+/// the sphere grids, and unlimited MUSCL then blows up there (docs/flow-solver.md). Green-Gauss
+/// with distance-weighted face values stays below 1.15 on the same grids.
+enum class Gradient { least_squares, green_gauss };
+
 /// OpenMP threads used by the flow loops (wraps omp_set_num_threads / omp_get_max_threads).
 void set_num_threads(int n);
 int num_threads();
@@ -29,6 +36,8 @@ struct SchemeOptions {
   double gamma = 1.4;
   int order = 2;  ///< 1: piecewise constant; 2: MUSCL
   Limiter limiter = Limiter::venkatakrishnan;
+  Gradient gradient = Gradient::least_squares;
+  int gg_corrections = 2;  ///< Green-Gauss: skewness-correction passes (0: plain distance-weighted)
   double venkat_k = 5.0;  ///< Venkatakrishnan: eps^2 = (K h)^3, h = V^(1/3)
   EntropyFix entropy_fix{};
 };
@@ -135,6 +144,12 @@ class EulerSolver {
   /// Computes least-squares gradients of an arbitrary cell field w (5 per cell) with boundary
   /// values wb (5 per boundary face, located at ghost_points()) into grad (15 per cell).
   void least_squares_gradient(const double* w, const double* wb, double* grad) const;
+  /// Green-Gauss gradients, grad = (1/V) sum_f w_f S_f, with w_f the face-distance-weighted mean of
+  /// the two cells (interior faces), the wall state (w + mirror(w))/2 (slip walls, symmetry) or the
+  /// ghost state (other boundaries).
+  void green_gauss_gradient(const double* w, const double* wb, double* grad) const;
+  /// The gradient selected by SchemeOptions::gradient.
+  void gradient(const double* w, const double* wb, double* grad) const;
   /// Computes the limiter for w, wb, grad into psi (5 per cell).
   void compute_limiter(const double* w, const double* wb, const double* grad, double* psi) const;
   /// Ghost (boundary) primitive state for boundary face b from the interior state wi.
@@ -158,6 +173,8 @@ class EulerSolver {
   std::vector<double> ghost_x_;      ///< 3 per boundary face: where the ghost value sits
   std::vector<double> lsq_inv_;      ///< 6 per cell: inverse of sum w d d^T (xx,xy,xz,yy,yz,zz)
   std::vector<double> cell_h3_;      ///< Venkatakrishnan eps^2 = (K h)^3 per cell
+  std::vector<double> gg_owner_w_;   ///< Green-Gauss: owner weight per interior face (if used)
+  mutable std::vector<double> gg_tmp_;  ///< Green-Gauss: gradients of the previous correction pass
   std::vector<double> vg_;
   // state and work arrays
   std::vector<double> q_, w_, wb_, grad_, psi_, flux_, lambda_;
