@@ -1,5 +1,7 @@
 // Unit-diameter sphere (radius 0.5) in a cube [-5,5]^3, for the subsonic-sphere validation.
-// Generate: gmsh -3 -format msh41 -setnumber hs 0.1 sphere.geo -o sphere_h0.10.msh
+// Generate (Gmsh 4.8): gmsh -3 -format msh41 -setnumber hs 0.1 sphere.geo -o sphere_h0.1.msh
+// Committed: hs = 0.1, 0.072, 0.05 (validation) and 0.12 (unit tests). hs = 0.07 was skipped: it
+// has a sliver tet with two faces on the sphere (volume 3.7e-6), the residual's hot spot there.
 SetFactory("OpenCASCADE");
 If (!Exists(hs)) hs = 0.1; EndIf
 hf = 1.2;
