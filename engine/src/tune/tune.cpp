@@ -268,11 +268,15 @@ class Tuner {
     ++sims_;
     std::string yaml = "{mode: step, step_loop: " + loop.name + ", step_size: " + fmt_number(step) +
                        ", step_time_s: " + fmt_number(t_step_s);
-    if (!limited)
+    if (!limited) {
       yaml +=
           ", alpha_max_rad_s2: [1000, 1000, 1000], rate_max_rad_s: [20, 20, 20]"
           ", a_max_xy_m_s2: 50, a_max_up_m_s2: 50, a_max_down_m_s2: 9"
           ", tilt_max_rad: 1.2";
+      // jerk_limited's rate limit on the acceleration command is an output limit as well (a
+      // slew limit cycle, not the linear loop, would set K_u otherwise).
+      if (params_.count("cmd_jerk_max_m_s3")) yaml += ", cmd_jerk_max_m_s3: 0";
+    }
     for (const auto& [key, value] : params)
       if (key.rfind("k", 0) == 0) yaml += ", " + key + ": " + flow_value(value);
     yaml += "}";

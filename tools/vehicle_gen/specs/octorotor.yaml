@@ -83,4 +83,4 @@ body:
 # tuner's large-step checks respect.
 controller_defaults:
   pid_lookahead: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 0.96788, kd_vel_z: 4.66838, ki_rate: [106.685, 105.054, 0.462963], ki_vel_xy: 0.206244, ki_vel_z: 20.3402, kp_att: [10.5869, 10.5869, 1.54062], kp_pos_xy: 1.13696, kp_pos_z: 1.84565, kp_rate: [254.922, 252.176, 6.66667], kp_vel_xy: 7.14861, kp_vel_z: 311.825, lookahead_m: 3.0, a_max_xy_m_s2: 3.0, a_max_up_m_s2: 2.0, a_max_down_m_s2: 2.0}
-  jerk_limited: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 2.13592, kd_vel_z: 1.81193, ki_rate: [106.685, 105.054, 0.462963], ki_vel_xy: 0.0323345, ki_vel_z: 0.0483715, kp_att: [10.5869, 10.5869, 1.54062], kp_pos_xy: 0.470387, kp_pos_z: 0.584329, kp_rate: [254.922, 252.176, 6.66667], kp_vel_xy: 4.2048, kp_vel_z: 4.7368}
+  jerk_limited: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 0.967781, kd_vel_z: 4.66838, ki_rate: [106.685, 105.054, 0.462963], ki_vel_xy: 0.0346056, ki_vel_z: 0.128921, kp_att: [10.5869, 10.5869, 1.54062], kp_pos_xy: 0.546041, kp_pos_z: 0.532172, kp_rate: [254.922, 252.176, 6.66667], kp_vel_xy: 2.92807, kp_vel_z: 8.77708}
