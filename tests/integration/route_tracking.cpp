@@ -124,10 +124,12 @@ Flight fly(const std::string& scenario_file) {
 struct Bounds {
   double max_deviation_m, max_deviation_outside_corners_m, max_overshoot_m, t_min_s, t_max_s;
 };
-// pid_lookahead (measured: route dev 0.106 / 0.075 m, outside corners 0.054 / 0.071 m, overshoot
-// 0.000 m, 26.6 / 26.5 s incl. settle, Octorotor / Dodecarotor).
+// pid_lookahead with the tuner's gains (measured: route dev 0.104 / 0.098 m, outside corners
+// 0.036 / 0.026 m, overshoot 0.000 / 0.001 m, 24.3 / 29.8 s incl. settle, Octorotor /
+// Dodecarotor).
 constexpr Bounds kPidBounds{0.12, 0.08, 0.02, 20.0, 30.0};
-// jerk_limited (measured: 0.003 / 0.079 m, overshoot 0.000 m, 31.5 s incl. settle).
+// jerk_limited (measured: 0.020 / 0.048 m, outside corners 0.013 / 0.045 m, overshoot 0.000 m,
+// 31.5 s incl. settle).
 constexpr Bounds kJerkBounds{0.10, 0.10, 0.02, 25.0, 33.0};
 
 void expect_route_flown(const Flight& f, const Bounds& b) {
