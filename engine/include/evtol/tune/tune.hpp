@@ -9,9 +9,9 @@
 //     actuators saturate before the oscillation can be measured the step is halved; a boundary
 //     that only exists with saturated rotors is a saturation limit cycle, not K_u.
 //  3. Seed: classic ZN (PID: K_p = 0.6 K_u, T_i = T_u/2, T_d = T_u/8; P: K_p = 0.5 K_u). An outer
-//     P loop is also capped by bandwidth separation, ω_c ≤ ω_inner / N with ω_inner = 2π/T_u of
-//     the loop inside it (N = 4), ω_inner = min(2π/T_u, 2.2/t_rise) of the TUNED inner loop
-//     (t_rise 10–90 %; a first-order loop of bandwidth ω has t_rise = 2.2/ω). A loop without a
+//     P loop is also capped by bandwidth separation, ω_c ≤ ω_inner / N (N = 3), with
+//     ω_inner = min(2π/T_u, 2.2/t_rise) of the TUNED inner loop (t_rise 10–90 %; a first-order
+//     loop of bandwidth ω has t_rise = 2.2/ω). Periods under 5 time steps (Nyquist) are no T_u. A loop without a
 //     linear K_u gets the bandwidth rule ω_c = ω_inner / N (ω_inner: the inner loop's, or 1/τ_motor
 //     for loops that act on the rotors directly), K_p = ω_c, K_i = K_p ω_c / N, K_d = 0.
 //  4. Refinement until BOTH a small linear step (opened limits) and a large, route-sized step
