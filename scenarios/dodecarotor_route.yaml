@@ -1,7 +1,7 @@
 # Dodecarotor on the paper's common four-phase route (§4.2: up 5 m, forward 50 m, down 5 m) with
 # the paper's PID + look-ahead controller, on the control model (rpm aero model, no body drag unless the vehicle sets it).
-# Gains, limits and the 3 m look-ahead: the vehicle's controller_defaults.pid_lookahead (tuned loops +
-# route refinement, docs/controllers.md).
+# Gains: the vehicle's controller_defaults.pid_lookahead, every loop found by `evtolsim tune` on this
+# scenario; limits and the 3 m look-ahead are set there too (docs/controllers.md "Tuning").
 name: dodecarotor_route_pid
 vehicle: ../vehicles/dodecarotor/vehicle.yaml
 route: ../routes/four_phase.yaml
