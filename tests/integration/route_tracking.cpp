@@ -1,7 +1,8 @@
 // Both paper vehicles fly the four-phase route with both controllers on the control model
 // (issue 3 "Done when"): final position within the switching threshold of the last waypoint,
 // small cross-track deviation and altitude overshoot, and jerk_limited lowers the Dodecarotor's
-// peak jerk and acceleration against pid_lookahead. Runs in memory (no files).
+// peak jerk and acceleration against pid_lookahead, and every run cruises steadily (no
+// saturation-driven limit cycle in the forward segment). Runs in memory (no files).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -35,7 +36,41 @@ struct Flight {
   /// waypoint are left out (the tracker switches 0.3 m before a corner, so every controller that
   /// switches there cuts it by up to that much).
   double max_route_deviation_outside_corners_m = 0;
+  /// Cruise of the forward segment: the span where the along-track speed v_x is at least 90 % of
+  /// its peak in the segment (pid_lookahead's whole carrot-limited cruise, jerk_limited's S-curve
+  /// plateau), its middle 60 %: std of v_x and max |q| (pitch rate).
+  double cruise_speed_m_s = 0, cruise_std_vx_m_s = 0, cruise_max_q_rad_s = 0;
+  double cruise_t0_s = 0, cruise_t1_s = 0;
 };
+
+struct CruiseSample {
+  double t_s, vx_m_s, q_rad_s;
+};
+
+void measure_cruise(const std::vector<CruiseSample>& fwd, Flight& f) {
+  if (fwd.empty()) return;
+  double vx_peak = 0.0;
+  for (const auto& c : fwd) vx_peak = std::max(vx_peak, c.vx_m_s);
+  double t_a = 1e300, t_b = -1e300;
+  for (const auto& c : fwd)
+    if (c.vx_m_s >= 0.9 * vx_peak) {
+      t_a = std::min(t_a, c.t_s);
+      t_b = std::max(t_b, c.t_s);
+    }
+  f.cruise_t0_s = t_a + 0.2 * (t_b - t_a);
+  f.cruise_t1_s = t_b - 0.2 * (t_b - t_a);
+  double n = 0, sum = 0, sum2 = 0;
+  for (const auto& c : fwd) {
+    if (c.t_s < f.cruise_t0_s || c.t_s > f.cruise_t1_s) continue;
+    n += 1;
+    sum += c.vx_m_s;
+    sum2 += c.vx_m_s * c.vx_m_s;
+    f.cruise_max_q_rad_s = std::max(f.cruise_max_q_rad_s, std::abs(c.q_rad_s));
+  }
+  if (n == 0) return;
+  f.cruise_speed_m_s = sum / n;
+  f.cruise_std_vx_m_s = std::sqrt(std::max(0.0, sum2 / n - f.cruise_speed_m_s * f.cruise_speed_m_s));
+}
 
 constexpr double kCornerRadius_m = 0.5;
 
@@ -72,6 +107,8 @@ Flight fly(const std::string& scenario_file) {
   Eigen::Vector3d a_prev = Eigen::Vector3d::Zero();
   double t_prev = -1.0, sum_az2 = 0.0;
   long n = 0;
+  std::vector<CruiseSample> fwd;
+  fwd.reserve(100000);
   sim::SimulationOptions so;
   so.on_step = [&](const sim::StepView& v) {
     const Eigen::Vector3d& a = v.acc_world_m_s2;
@@ -85,6 +122,8 @@ Flight fly(const std::string& scenario_file) {
     f.peak_acc_z_m_s2 = std::max(f.peak_acc_z_m_s2, std::abs(a.z()));
     sum_az2 += a.z() * a.z();
     ++n;
+    if (v.phase == "forward_acceleration" || v.phase == "deceleration")
+      fwd.push_back({v.time_s, v.state.vel_world_m_s.x(), v.state.omega_body_rad_s.y()});
     if (t_prev < 0.0 || v.time_s - t_prev >= 0.002 - 1e-9) {
       if (t_prev >= 0.0) {
         const Eigen::Vector3d j = (a - a_prev) / (v.time_s - t_prev);
@@ -98,6 +137,7 @@ Flight fly(const std::string& scenario_file) {
   sim::Simulation simulation(sc, std::move(ctl), std::move(so));
   f.summary = simulation.run();
   f.rms_acc_z_m_s2 = n ? std::sqrt(sum_az2 / static_cast<double>(n)) : 0.0;
+  measure_cruise(fwd, f);
   std::printf(
       "%-28s completed %d  t %.2f s  final err %.3f m  cross-track %.3f m  route dev %.3f m "
       "(outside corners %.3f m)  alt overshoot %.3f m  peak |a| %.3f (z %.3f) m/s^2  peak |j| %.2f "
@@ -108,6 +148,9 @@ Flight fly(const std::string& scenario_file) {
       f.max_route_deviation_outside_corners_m, f.summary.max_altitude_overshoot_m, f.peak_acc_m_s2,
       f.peak_acc_z_m_s2, f.peak_jerk_m_s3, f.peak_jerk_z_m_s3, f.rms_acc_z_m_s2,
       f.summary.saturation_steps);
+  std::printf("    cruise %.2f .. %.2f s: v_x %.3f m/s, std %.4f m/s, max |q| %.4f rad/s\n",
+              f.cruise_t0_s, f.cruise_t1_s, f.cruise_speed_m_s, f.cruise_std_vx_m_s,
+              f.cruise_max_q_rad_s);
   for (const auto& p : f.summary.phases)
     std::printf("    phase %-22s %7.2f .. %7.2f s\n", p.name.c_str(), p.t_start_s, p.t_end_s);
   return f;
@@ -132,7 +175,16 @@ constexpr Bounds kPidBounds{0.12, 0.08, 0.02, 20.0, 30.0};
 // 31.5 s incl. settle).
 constexpr Bounds kJerkBounds{0.10, 0.10, 0.02, 25.0, 33.0};
 
+// Steady cruise: a saturation-driven limit cycle of the speed loop against the rate-limited
+// attitude loop (the re-tuned Dodecarotor's pid_lookahead flew its whole cruise at v_x 1.7 <->
+// 3.2 m/s, std 0.56 m/s, max |q| 1.01 rad/s, pinned at the 1 rad/s rate limit) fails both.
+constexpr double kCruiseStdVx_m_s = 0.05;
+constexpr double kCruiseMaxQ_rad_s = 0.1;  // a tenth of the vehicles' pitch-rate limit (1 rad/s)
+
 void expect_route_flown(const Flight& f, const Bounds& b) {
+  EXPECT_GT(f.cruise_speed_m_s, 1.0);
+  EXPECT_LT(f.cruise_std_vx_m_s, kCruiseStdVx_m_s) << "forward segment does not cruise steadily";
+  EXPECT_LT(f.cruise_max_q_rad_s, kCruiseMaxQ_rad_s) << "pitch rate oscillates in cruise";
   EXPECT_TRUE(f.summary.completed);
   EXPECT_LT(f.summary.final_position_error_m, 0.3);
   EXPECT_LE(f.summary.max_cross_track_m, 0.3 + 0.02);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -233,11 +234,24 @@ class Tuner {
         r.ki = get(params_, specs[i].ki);
         r.kd = get(params_, specs[i].kd);
       }
-      const StepAnalysis small = analysed(specs[i], params_, false);
-      const StepAnalysis large = analysed(specs[i], params_, true);
+      const StepAnalysis small = analysed(specs[i], params_, false).step;
+      const Checked large = analysed(specs[i], params_, true);
+      const Checked cr = cruise(specs[i], params_);
       r.overshoot = small.overshoot;
       r.rise_time_s = small.rise_time_s;
-      r.overshoot_large = large.overshoot;
+      r.overshoot_large = large.step.overshoot;
+      r.tail_amplitude_large = large.settle.tail_amplitude;
+      r.tail_limited_large = large.settle.tail_limited;
+      if (has_cruise(specs[i])) {
+        r.cruise_speed_m_s = cruise_speed();
+        r.tail_amplitude_cruise = cr.settle.tail_amplitude;
+        r.tail_limited_cruise = cr.settle.tail_limited;
+      }
+      r.settled = large.settled && cr.settled;
+      if (!r.settled)
+        evtol::log::get("tune")->warn(
+            "{}: the final gains do not settle (large step tail ±{:.2g} %, {:.0f} % limited)",
+            r.loop, 100 * large.settle.tail_amplitude, 100 * large.settle.tail_limited);
     }
     for (const auto& [key, value] : params_)
       if (touched_.count(key)) result.gains_yaml[key] = flow_value(value);
@@ -291,8 +305,20 @@ class Tuner {
     resp.t_s.reserve(n);
     resp.y.reserve(n);
     resp.saturated.reserve(n);
+    resp.limited.reserve(n);
     const Eigen::Vector3d p0 = cfg.initial.pos_world_m;
     const std::string& name = loop.name;
+    // The loop limits a large step runs under (a sample within 2 % of a body-rate limit or at an
+    // acceleration limit is "limited"; with opened limits nothing is).
+    const auto lim3 = [&](const char* k) {
+      const auto& v = params.at(k);
+      return Eigen::Vector3d(v.at(0), v.at(v.size() > 1 ? 1 : 0), v.at(v.size() > 2 ? 2 : 0));
+    };
+    const Eigen::Vector3d rate_max = lim3("rate_max_rad_s");
+    const double a_xy_max = params.at("a_max_xy_m_s2").at(0);
+    const double a_up_max = params.at("a_max_up_m_s2").at(0);
+    const double a_down_max = params.at("a_max_down_m_s2").at(0);
+    const bool translational = name == "vz" || name == "z" || name == "vx" || name == "x";
     sim::SimulationOptions so;
     so.on_step = [&](const sim::StepView& v) {
       double y = 0.0;
@@ -326,9 +352,24 @@ class Tuner {
         const double w = v.rotor_omega_cmd_rad_s[i];
         if (w >= omega_max_[i] * (1.0 - 1e-9) || w <= omega_min_[i] * (1.0 + 1e-9)) sat = true;
       }
+      // Rate and attitude experiments are no flight state (a held rate step rolls the vehicle
+      // over, with saturated rotors): only the body-rate limit counts there; the speed and
+      // position loops count rotor saturation and the acceleration limits as well.
+      bool lim = false;
+      if (limited) {
+        for (int i = 0; i < 3; ++i)
+          if (std::abs(s.omega_body_rad_s[i]) >= 0.98 * rate_max[i]) lim = true;
+        if (translational) {
+          const double* a = v.command.accel_target_world_m_s2;
+          if (sat || std::hypot(a[0], a[1]) >= (1.0 - 1e-3) * a_xy_max ||
+              a[2] >= (1.0 - 1e-3) * a_up_max || a[2] <= -(1.0 - 1e-3) * a_down_max)
+            lim = true;
+        }
+      }
       resp.t_s.push_back(v.time_s);
       resp.y.push_back(y);
       resp.saturated.push_back(sat ? 1 : 0);
+      resp.limited.push_back(lim ? 1 : 0);
     };
     try {
       sim::Simulation simulation(cfg, std::move(controller), std::move(so));
@@ -339,9 +380,17 @@ class Tuner {
     return resp;
   }
 
-  StepAnalysis analysed_one(const LoopSpec& loop, const ParamMap& params, bool large,
-                            bool approach) {
-    const double step = large ? large_step(loop) : loop.step_size;
+  /// A step's overshoot figures and (large or cruise steps) whether it settles.
+  struct Checked {
+    StepAnalysis step;
+    SettlingAnalysis settle;
+    bool settled = true;
+  };
+
+  Checked analysed_one(const LoopSpec& loop, const ParamMap& params, bool large, bool approach,
+                       double step_override = 0.0, double duration_override_s = 0.0) {
+    double step = large ? large_step(loop) : loop.step_size;
+    if (step_override > 0.0) step = step_override;
     double t_step_s = kStepTime_s;
     Eigen::Vector3d v0 = Eigen::Vector3d::Zero();
     if (approach) {
@@ -352,17 +401,35 @@ class Tuner {
       v0[x ? 0 : 2] = std::min(kp * lookahead_m_, v_max);
       t_step_s = 0.0;
     }
-    const StepResponse r = experiment(
-        loop, params, step, large, large ? loop.duration_large_s : loop.duration_s, t_step_s, v0);
-    StepAnalysis a = analyze_step(r.t_s, r.y, step, t_step_s);
-    if (r.diverged) a.overshoot = std::max(a.overshoot, 1.0);
-    return a;
+    double duration_s = large ? loop.duration_large_s : loop.duration_s;
+    if (duration_override_s > 0.0) duration_s = duration_override_s;
+    const StepResponse r = experiment(loop, params, step, large, duration_s, t_step_s, v0);
+    Checked c;
+    c.step = analyze_step(r.t_s, r.y, step, t_step_s);
+    if (r.diverged) c.step.overshoot = std::max(c.step.overshoot, 1.0);
+    if (large) {
+      c.settle = analyze_settling(r.t_s, r.y, step, t_step_s, r.limited);
+      c.settled = !r.diverged && c.settle.settled(opt_.settle_amplitude, opt_.settle_limited);
+    }
+    return c;
+  }
+
+  /// The steady-cruise check of the horizontal speed loop: the speed setpoint held at v_max_xy
+  /// (the fastest cruise the position loop can ask for) from rest, under the scenario's limits,
+  /// long enough for a limit cycle of a few seconds' period to show in the tail.
+  static constexpr double kCruiseDuration_s = 20.0;
+  bool has_cruise(const LoopSpec& loop) const { return loop.name == "vx"; }
+  double cruise_speed() const { return params_.at("v_max_xy_m_s").at(0); }
+  Checked cruise(const LoopSpec& loop, const ParamMap& params) {
+    if (!has_cruise(loop)) return {};
+    return analysed_one(loop, params, true, false, params.at("v_max_xy_m_s").at(0),
+                        kCruiseDuration_s);
   }
 
   /// Small step, or the large step: for pid_lookahead's position loops the end of a segment
   /// (δ to go at the cruise speed kp_pos δ), where the vehicle must stop on the waypoint. (The
   /// start of a segment is no step that must stop: the carrot runs on.)
-  StepAnalysis analysed(const LoopSpec& loop, const ParamMap& params, bool large) {
+  Checked analysed(const LoopSpec& loop, const ParamMap& params, bool large) {
     return analysed_one(loop, params, large,
                         large && lookahead_m_ > 0.0 && (loop.name == "x" || loop.name == "z"));
   }
@@ -449,43 +516,55 @@ class Tuner {
     }
     if (!loop.inner_ki.key.empty()) touched_.insert(loop.inner_ki.key);
     // ---- refinement: until a small and a large (limited) step both overshoot < the limit.
-    bool gain_cut = false, passed = false;
+    bool gain_cut = false, passed = false, settling_cut = false;
     ParamMap before_cut;
     while (r.refinements < opt_.max_refinements) {
-      const StepAnalysis small = analysed(loop, params_, false);
-      const StepAnalysis large = analysed(loop, params_, true);
+      const StepAnalysis small = analysed(loop, params_, false).step;
+      const Checked large_c = analysed(loop, params_, true);
+      const StepAnalysis& large = large_c.step;
+      const Checked cruise_c = cruise(loop, params_);
+      const bool settled = large_c.settled && cruise_c.settled;
       const StepAnalysis& worst = small.overshoot >= large.overshoot ? small : large;
       log->debug(
           "{} round {}: kp {:.4g} ki {:.4g} kd {:.4g}: small {:.2f} % (t90 {:.3g} s, "
-          "peak {:.3g} s), large {:.2f} % (t90 {:.3g} s, peak {:.3g} s)",
+          "peak {:.3g} s), large {:.2f} % (t90 {:.3g} s, peak {:.3g} s), large tail ±{:.2f} % "
+          "{:.0f} % limited, cruise tail ±{:.2f} % {:.0f} % limited",
           loop.name, r.refinements, get(params_, loop.kp), loop.pid ? get(params_, loop.ki) : 0.0,
           loop.pid ? get(params_, loop.kd) : 0.0, 100 * small.overshoot, small.t90_s,
-          small.peak_time_s, 100 * large.overshoot, large.t90_s, large.peak_time_s);
-      if (worst.overshoot < opt_.overshoot_limit) {
+          small.peak_time_s, 100 * large.overshoot, large.t90_s, large.peak_time_s,
+          100 * large_c.settle.tail_amplitude, 100 * large_c.settle.tail_limited,
+          100 * cruise_c.settle.tail_amplitude, 100 * cruise_c.settle.tail_limited);
+      if (worst.overshoot < opt_.overshoot_limit && settled) {
         passed = true;
         break;
       }
       ++r.refinements;
       const bool worst_large = &worst == &large;
-      // The same step without the integral in question tells what makes the overshoot.
+      // The same step without the integral in question tells what makes the overshoot; a step
+      // that does not settle (a limit cycle against the rate/acceleration limits) is the loop
+      // gain: the loop is faster than its limited inner loop can follow.
       const GainRef& integral = loop.pid ? loop.ki : loop.inner_ki;
       OvershootSource source = OvershootSource::kLoopGain;
-      if (!integral.key.empty() && get(params_, integral) > 0.0) {
+      if (!settled) {
+        log->debug("{} round {}: does not settle: loop gain cut", loop.name, r.refinements);
+      } else if (!integral.key.empty() && get(params_, integral) > 0.0) {
         ParamMap p = params_;
         set(p, integral, 0.0);
-        source = overshoot_source(worst, analysed(loop, p, worst_large), opt_.overshoot_limit);
+        source =
+            overshoot_source(worst, analysed(loop, p, worst_large).step, opt_.overshoot_limit);
       }
       gain_cut =
           source != OvershootSource::kIntegral ||
           (loop.pid ? get(params_, loop.ki)
                     : (loop.inner_ki.key.empty() ? 0.0 : get(params_, loop.inner_ki))) <= 0.0;
       before_cut = params_;
+      settling_cut = !settled;
       log->debug("{} round {}: {} step overshoot from the {}", loop.name, r.refinements,
                  worst_large ? "large" : "small",
                  source == OvershootSource::kIntegral ? "integral" : "loop gain");
       if (loop.pid) {
         PidGains3 g{get(params_, loop.kp), get(params_, loop.ki), get(params_, loop.kd)};
-        g = refine_pid(g, source);
+        g = settled ? refine_pid(g, source) : refine_pid_settling(g);
         set(params_, loop.kp, g.kp);
         set(params_, loop.ki, g.ki);
         set(params_, loop.kd, g.kd);
@@ -497,26 +576,38 @@ class Tuner {
         if (!loop.inner_ki.key.empty()) set(params_, loop.inner_ki, ki_in);
       }
     }
-    // ---- the last proportional cut bisected back: the largest K_p (K_i/K_p² kept) that passes.
+    // ---- the last proportional cut bisected back: the largest K_p (K_i/K_p² kept, and after a
+    // settling cut K_d/K_p as well) that passes.
     if (passed && gain_cut && r.refinements > 0) {
       const double kp_pass0 = get(params_, loop.kp);
       double lo = kp_pass0, hi = get(before_cut, loop.kp);
       const double ki_pass0 = loop.pid ? get(params_, loop.ki) : 0.0;
+      const double kd_pass0 = loop.pid ? get(params_, loop.kd) : 0.0;
+      const auto kd_at = [&](double kp) {
+        return settling_cut ? kd_pass0 * (kp / kp_pass0) : kd_pass0;
+      };
       for (int i = 0; i < 3 && hi > lo; ++i) {
         const double mid = std::sqrt(lo * hi);
         ParamMap p = params_;
         set(p, loop.kp, mid);
-        if (loop.pid) set(p, loop.ki, ki_pass0 * (mid / kp_pass0) * (mid / kp_pass0));
-        const StepAnalysis s1 = analysed(loop, p, false);
-        const StepAnalysis s2 = analysed(loop, p, true);
-        if (std::max(s1.overshoot, s2.overshoot) < opt_.overshoot_limit) {
+        if (loop.pid) {
+          set(p, loop.ki, ki_pass0 * (mid / kp_pass0) * (mid / kp_pass0));
+          set(p, loop.kd, kd_at(mid));
+        }
+        const StepAnalysis s1 = analysed(loop, p, false).step;
+        const Checked s2 = analysed(loop, p, true);
+        if (std::max(s1.overshoot, s2.step.overshoot) < opt_.overshoot_limit && s2.settled &&
+            cruise(loop, p).settled) {
           lo = mid;
         } else {
           hi = mid;
         }
       }
       set(params_, loop.kp, lo);
-      if (loop.pid) set(params_, loop.ki, ki_pass0 * (lo / kp_pass0) * (lo / kp_pass0));
+      if (loop.pid) {
+        set(params_, loop.ki, ki_pass0 * (lo / kp_pass0) * (lo / kp_pass0));
+        set(params_, loop.kd, kd_at(lo));
+      }
     }
     r.kp = get(params_, loop.kp);
     if (loop.pid) {
@@ -526,7 +617,7 @@ class Tuner {
     r.large_step = large_step(loop);
     // The tuned loop's bandwidth for the loop around it: min(2π/T_u, 2.2/t_rise) (a first-order
     // loop of bandwidth ω rises 10 → 90 % in 2.2/ω).
-    const StepAnalysis final_small = analysed(loop, params_, false);
+    const StepAnalysis final_small = analysed(loop, params_, false).step;
     double omega = bandwidth_[loop.name];
     if (final_small.rise_time_s > 0.0) omega = std::min(omega, 2.2 / final_small.rise_time_s);
     bandwidth_[loop.name] = omega;
@@ -608,6 +699,43 @@ StepAnalysis analyze_step(const std::vector<double>& t_s, const std::vector<doub
     a.period_s =
         2.0 * (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
   }
+  return a;
+}
+
+SettlingAnalysis analyze_settling(const std::vector<double>& t_s, const std::vector<double>& y,
+                                  double r, double t_step_s, const std::vector<char>& limited,
+                                  double tail_fraction) {
+  SettlingAnalysis a;
+  if (t_s.size() != y.size() || t_s.empty() || r == 0.0) return a;
+  const double t0 = std::max(t_step_s, t_s.front());
+  a.tail_start_s = t_s.back() - std::clamp(tail_fraction, 0.0, 1.0) * (t_s.back() - t0);
+  // Least-squares line through the tail: a slow monotone approach (still creeping towards the
+  // setpoint) is no oscillation; what is left around the line is.
+  double n = 0.0, st = 0.0, sy = 0.0, stt = 0.0, sty = 0.0;
+  std::size_t n_limited = 0;
+  for (std::size_t k = 0; k < t_s.size(); ++k) {
+    if (t_s[k] < a.tail_start_s) continue;
+    const double t = t_s[k] - a.tail_start_s;
+    n += 1.0;
+    st += t;
+    sy += y[k];
+    stt += t * t;
+    sty += t * y[k];
+    if (k < limited.size() && limited[k]) ++n_limited;
+  }
+  if (n == 0.0) return a;
+  const double den = n * stt - st * st;
+  const double slope = den > 0.0 ? (n * sty - st * sy) / den : 0.0;
+  const double icpt = (sy - slope * st) / n;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t k = 0; k < t_s.size(); ++k) {
+    if (t_s[k] < a.tail_start_s) continue;
+    const double res = y[k] - (icpt + slope * (t_s[k] - a.tail_start_s));
+    lo = std::min(lo, res);
+    hi = std::max(hi, res);
+  }
+  a.tail_amplitude = 0.5 * (hi - lo) / std::abs(r);
+  a.tail_limited = static_cast<double>(n_limited) / n;
   return a;
 }
 
@@ -694,6 +822,11 @@ PidGains3 refine_pid(const PidGains3& g, OvershootSource source) {
   return out;
 }
 
+PidGains3 refine_pid_settling(const PidGains3& g) {
+  const double f = kGainReduction;
+  return {f * g.kp, f * f * g.ki, f * g.kd};
+}
+
 void refine_outer(double& kp, double& inner_ki, OvershootSource source) {
   if (source == OvershootSource::kIntegral && inner_ki > 0.0)
     inner_ki *= 0.5;
@@ -710,15 +843,21 @@ TuneResult tune(const config::ScenarioConfig& scenario, const plugin::Registry& 
 std::string replace_top_level_block(const std::string& text, const std::string& key,
                                     const std::string& block) {
   std::istringstream in(text);
-  std::string line, out;
+  std::string line, out, pending;
   bool inside = false, replaced = false;
   while (std::getline(in, line)) {
     const bool top_level = !line.empty() && line[0] != ' ' && line[0] != '\t' && line[0] != '#';
     if (inside) {
       if (top_level) {
         inside = false;
+        out += pending;  // blank and comment lines before the next key belong to it
+        pending.clear();
+      } else if (line.find_first_not_of(" \t") == std::string::npos || line[0] == '#') {
+        pending += line + "\n";  // kept unless an indented line of the old block follows
+        continue;
       } else {
-        continue;  // a line of the old block (indented, blank or comment)
+        pending.clear();
+        continue;  // a line of the old block
       }
     }
     if (!replaced && top_level && line.rfind(key + ":", 0) == 0) {
@@ -729,6 +868,7 @@ std::string replace_top_level_block(const std::string& text, const std::string& 
     }
     out += line + "\n";
   }
+  out += pending;
   if (!replaced) {
     if (!out.empty() && out.back() != '\n') out += "\n";
     out += block;

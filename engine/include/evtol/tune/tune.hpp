@@ -21,6 +21,20 @@
 //     loop's K_i) is halved before any proportional gain is cut; otherwise K_p × f with K_d kept
 //     (its damping share grows) and K_i × f² (f = 0.8). A last proportional cut is then bisected
 //     back (3 halvings of log f): the largest K_p within 3 % that meets the criterion.
+//  5. Settling (every loop's large, limited step, and for the horizontal speed loop a steady-
+//     cruise run: the speed setpoint held at v_max_xy from rest): over the last 30 % of the window
+//     the response, less its least-squares line (a slow monotone approach is no oscillation), must
+//     stay within ±2 % of the step (half its peak-to-peak) and sit at a rate or
+//     acceleration limit on under 5 % of the samples. A response that does not settle is a
+//     saturation-driven limit cycle (the loop asks for more than the rate-limited inner loop can
+//     deliver, the describing-function gain of the limit falls until it meets the loop's −1
+//     point): it is a loop-gain failure, and the whole PID is slowed (K_p × f, K_i × f², and
+//     K_d × f, T_d = K_d/K_p kept; an outer P loop: K_p × f) until its crossover is below the
+//     rate-limited inner response and the step settles. K_d is cut too because on the speed
+//     loops it multiplies the measured acceleration: a_cmd = −K_d a + ..., a ≈ g θ follows a_cmd
+//     through the rate-limited attitude loop, so K_d closes a loop of its own of DC gain K_d
+//     around that lag, which limit-cycles once K_d ≳ 1 whatever K_p is (the shipped ZN K_d 1.26
+//     did). The bisection back then also requires settling.
 // The engine's Simulation runs every experiment in memory (no files).
 #include <filesystem>
 #include <functional>
@@ -49,10 +63,16 @@ struct LoopResult {
   double large_step = 0.0;              ///< height of the large (limited) step
   double overshoot_large = 0.0;         ///< large step under the scenario's limits
   double rise_time_s = 0.0;             ///< 10 % → 90 % of the small step response
+  double tail_amplitude_large = 0.0;    ///< large step: half peak-to-peak of the tail / step
+  double tail_limited_large = 0.0;      ///< large step: tail fraction at a rate/accel. limit
+  double cruise_speed_m_s = 0.0;        ///< vx only: the steady-cruise check's setpoint
+  double tail_amplitude_cruise = 0.0;   ///< vx only: half peak-to-peak of the cruise tail / v
+  double tail_limited_cruise = 0.0;     ///< vx only: cruise tail fraction at a limit
+  bool settled = true;                  ///< every settling check passed
   int refinements = 0;                  ///< reduction rounds after the seed
   int simulations = 0;
   [[nodiscard]] bool meets(double limit) const {
-    return overshoot < limit && overshoot_large < limit;
+    return overshoot < limit && overshoot_large < limit && settled;
   }
 };
 
@@ -63,6 +83,8 @@ struct TuneOptions {
   int max_refinements = 40;
   double k_max = 1e4;            ///< search bound on K_u
   double bandwidth_ratio = 3.0;  ///< N: outer crossover ≤ inner bandwidth / N
+  double settle_amplitude = 0.02;  ///< settled: tail half peak-to-peak below this × step
+  double settle_limited = 0.05;    ///< settled: tail fraction at a rate/accel. limit below this
 };
 
 struct TuneResult {
@@ -105,11 +127,28 @@ struct StepAnalysis {
 StepAnalysis analyze_step(const std::vector<double>& t_s, const std::vector<double>& y, double r,
                           double t_step_s);
 
+/// Whether a step response settles (see the file comment, step 5): the last `tail_fraction` of
+/// the samples after t_step_s. `limited` (per sample, may be empty) marks samples where a rate or
+/// acceleration limit of the loop is active. Exposed for tests.
+struct SettlingAnalysis {
+  double tail_amplitude = 0.0;  ///< half the peak-to-peak of y less its tail line, / |r|
+  double tail_limited = 0.0;    ///< fraction of tail samples with `limited` set
+  double tail_start_s = 0.0;    ///< where the tail begins
+  [[nodiscard]] bool settled(double amplitude_limit, double limited_limit) const {
+    return tail_amplitude < amplitude_limit && tail_limited < limited_limit;
+  }
+};
+SettlingAnalysis analyze_settling(const std::vector<double>& t_s, const std::vector<double>& y,
+                                  double r, double t_step_s,
+                                  const std::vector<char>& limited = {},
+                                  double tail_fraction = 0.3);
+
 // ------------------------------------------------------------------ the method's pieces
 /// Response of one experiment: samples and, per sample, whether an actuator was at its limit.
 struct StepResponse {
   std::vector<double> t_s, y;
   std::vector<char> saturated;  ///< empty: never saturated
+  std::vector<char> limited;    ///< a body-rate or acceleration limit active (empty: never)
   bool diverged = false;
 };
 /// A P-only closed-loop experiment: gain k, step height `step` applied at t_step_s.
@@ -152,6 +191,9 @@ PidGains3 bandwidth_pid(double omega_inner_rad_s, double ratio);
 enum class OvershootSource { kNone, kIntegral, kLoopGain };
 OvershootSource overshoot_source(const StepAnalysis& with_integral,
                                  const StepAnalysis& without_integral, double limit);
+/// One refinement round of a PID loop whose large step does not settle (a limit cycle):
+/// K_p × f, K_i × f², K_d × f (see the file comment, step 5).
+PidGains3 refine_pid_settling(const PidGains3& g);
 /// Reduction factor of a loop-gain overshoot.
 constexpr double kGainReduction = 0.8;
 /// One refinement round of a PID loop: integral → K_i halved; loop gain → K_p × f, K_d kept (the
