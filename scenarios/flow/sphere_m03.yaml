@@ -10,5 +10,5 @@ boundaries:
   farfield: {type: farfield, state: {rho: 1, velocity: [0.3, 0, 0], p: 0.7142857142857143}}
   wall_sphere: {type: slip_wall}
 scheme: {gradient: green_gauss, gg_corrections: 2, limiter: none}
-time: {integrator: ssp_rk3, cfl: 0.8, local_time_step: true, max_steps: 1500, steady_residual_drop: 1.0e-4}
+time: {integrator: ssp_rk3, cfl: 0.8, local_time_step: true, local_dt_max_ratio: 5, max_steps: 3000, steady_residual_drop: 1.0e-4}
 output: {history_every_steps: 10}

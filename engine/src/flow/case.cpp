@@ -133,6 +133,7 @@ Case read_case(const config::YamlDocument& doc, DiagnosticList& diags) {
     t.optional("cfl", c.time.cfl, Range::positive());
     t.optional("dt", c.time.dt, Range::non_negative());
     t.optional("local_time_step", c.time.local_time_step);
+    t.optional("local_dt_max_ratio", c.time.local_dt_max_ratio, Range::non_negative());
     const bool has_end = t.optional("t_end", c.t_end, Range::positive());
     const bool has_steps = t.optional("max_steps", c.max_steps, Range::at_least(1));
     if (!has_end && !has_steps) t.error("", "needs 't_end' or 'max_steps'");

@@ -529,7 +529,8 @@ void EulerSolver::residual(const double* q, double* R, double* lambda) {
   }
 }
 
-void EulerSolver::explicit_dt(const double* lambda, double cfl, bool local, double* dt_cell, double& dt_global) const {
+void EulerSolver::explicit_dt(const double* lambda, double cfl, bool local, double* dt_cell,
+                              double& dt_global, double max_ratio) const {
   // dt_c = CFL V_c / sum_f (|U| + c) S_f  [Blazek, CFD Principles and Applications, Eq. (6.18)]
   double dmin = std::numeric_limits<double>::max();
   const double* vol = mesh_.cell_volume.data();
@@ -541,6 +542,11 @@ void EulerSolver::explicit_dt(const double* lambda, double cfl, bool local, doub
   }
   dt_global = dmin;
   if (dt_cell && !local) std::fill(dt_cell, dt_cell + nc_, dmin);
+  if (dt_cell && local && max_ratio > 0) {
+    const double cap = max_ratio * dmin;
+#pragma omp parallel for schedule(static)
+    for (int c = 0; c < nc_; ++c) dt_cell[c] = std::min(dt_cell[c], cap);
+  }
 }
 
 double EulerSolver::stable_dt(double cfl) {
@@ -580,7 +586,7 @@ StepInfo EulerSolver::step(const TimeOptions& opt) {
     ++info.residual_evaluations;
     double dtg = 0;
     if (opt.integrator != Integrator::crank_nicolson_rrk) {
-      explicit_dt(lambda_.data(), opt.cfl, opt.local_time_step, dtc, dtg);
+      explicit_dt(lambda_.data(), opt.cfl, opt.local_time_step, dtc, dtg, opt.local_dt_max_ratio);
       if (opt.dt > 0 && !opt.local_time_step) {
         dtg = opt.dt;
         std::fill(dtc, dtc + nc_, dtg);

@@ -70,6 +70,10 @@ struct TimeOptions {
   double cfl = 0.8;             ///< explicit CFL, or CN's physical dt = cfl * global explicit dt
   double dt = 0.0;              ///< fixed physical dt if > 0
   bool local_time_step = false; ///< explicit schemes: per-cell dt (steady states only)
+  /// Local time stepping: cap each cell's dt at this multiple of the smallest one (0: no cap). On
+  /// the sphere the uncapped pseudo-time iteration oscillates for ever; a cap of 5 converges like
+  /// time-accurate stepping (docs/flow-solver.md).
+  double local_dt_max_ratio = 0.0;
   int inner_max = 30;           ///< CN: max rational-RK iterations per step
   double inner_drop = 1e-3;     ///< CN: stop when |R*| / |R*_0| < inner_drop
   double inner_cfl = 2.0;       ///< CN: local pseudo-time CFL
@@ -161,7 +165,8 @@ class EulerSolver {
  private:
   void check_state_or_throw(const double* q) const;
   void compute_primitives(const double* q);
-  void explicit_dt(const double* lambda, double cfl, bool local, double* dt_cell, double& dt_global) const;
+  void explicit_dt(const double* lambda, double cfl, bool local, double* dt_cell, double& dt_global,
+                   double max_ratio = 0.0) const;
 
   const mesh::TetMesh& mesh_;
   SchemeOptions scheme_;
