@@ -1,7 +1,7 @@
 # Figures of docs/flow-solver.md. Data files are written by the validation tests:
 #   EVTOL_SOD_PROFILE_OUT=sod_profile.dat validation_euler_sod
-#   EVTOL_SPHERE_CP_OUT=sphere_cp.dat EVTOL_SPHERE_HISTORY_OUT=sphere_history.dat validation_euler_sphere \
-#     --gtest_also_run_disabled_tests
+#   EVTOL_SPHERE_CP_OUT=sphere_cp.dat EVTOL_SPHERE_HISTORY_OUT=sphere_history.dat validation_euler_sphere
+
 # gnuplot -e "dir='docs/validation/flow'" docs/validation/flow/plots.gnuplot
 if (!exists("dir")) dir = '.'
 set terminal pngcairo size 1200,420 font ",10"
@@ -18,7 +18,7 @@ plot dir.'/sod_profile.dat' u 1:4 w p pt 7 ps 0.3 t 'computed', '' u 1:7 w l lw 
 unset multiplot
 set terminal pngcairo size 1200,460 font ",10"
 set output dir.'/sphere_cp.png'
-set multiplot layout 1,2 title "Sphere, M = 0.3: MUSCL (no limiter) on corrected Green-Gauss gradients, local-dt SSP-RK3 from potential flow, iteration 1500 (NOT steady)"
+set multiplot layout 1,2 title "Sphere, M = 0.3: MUSCL (no limiter) on corrected Green-Gauss gradients, SSP-RK3 with local dt capped at 5 x min, from potential flow"
 set xlabel 'theta from the front stagnation point (deg)'
 set ylabel 'Cp (wall-face flux pressure)'
 set xrange [0:180]
@@ -29,7 +29,7 @@ plot dir.'/sphere_cp.dat' i 0 u 1:2 w p pt 7 ps 0.3 t 'h 0.1 (14.0k tets)', \
 set xlabel 'iteration'
 set ylabel 'C_D'
 set xrange [*:*]
-set yrange [-0.3:0.3]
+set yrange [-0.05:0.2]
 set y2label 'density residual drop'
 set y2tics
 set logscale y2
