@@ -21,8 +21,8 @@ TEST(RoeFlux, ConsistentWithPhysicalFlux) {
     const double m = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     for (double& x : n) x /= m;
     const double vg = 0.3 * u(rng);
-    for (auto sc : {EntropyFixScaling::none, EntropyFixScaling::constant, EntropyFixScaling::sound_speed,
-                    EntropyFixScaling::spectral_radius}) {
+    for (auto sc : {EntropyFixScaling::none, EntropyFixScaling::constant,
+                    EntropyFixScaling::sound_speed, EntropyFixScaling::spectral_radius}) {
       EntropyFix fix;
       fix.scaling = sc;
       double F[5], P[5];
@@ -61,9 +61,9 @@ TEST(EntropyFix, HartenFormula) {
   const double d = 0.3;
   EXPECT_DOUBLE_EQ(harten_abs(0.5, d), 0.5);
   EXPECT_DOUBLE_EQ(harten_abs(-0.5, d), 0.5);
-  EXPECT_DOUBLE_EQ(harten_abs(0.0, d), d / 2);                      // (0 + d^2)/(2d)
-  EXPECT_DOUBLE_EQ(harten_abs(0.1, d), (0.01 + 0.09) / 0.6);        // (l^2 + d^2)/(2d)
-  EXPECT_NEAR(harten_abs(d - 1e-12, d), d, 1e-11);                  // continuous at |l| = d
+  EXPECT_DOUBLE_EQ(harten_abs(0.0, d), d / 2);                // (0 + d^2)/(2d)
+  EXPECT_DOUBLE_EQ(harten_abs(0.1, d), (0.01 + 0.09) / 0.6);  // (l^2 + d^2)/(2d)
+  EXPECT_NEAR(harten_abs(d - 1e-12, d), d, 1e-11);            // continuous at |l| = d
   for (double l = -1; l <= 1; l += 0.01) EXPECT_GE(harten_abs(l, d), std::abs(l) - 1e-15);
 }
 
@@ -88,7 +88,8 @@ TEST(EntropyFix, ScalingsChangeOnlyNearSonicOrStagnation) {
 
 TEST(RationalRk, AmplificationFactorIsTrapezoidal) {
   // f = lambda q, z = lambda dtau: q_new / q = (1 + z/2)/(1 - z/2) (physics-reference §2.5)
-  const double expected[4][2] = {{-0.1, 0.904762}, {-1.0, 1.0 / 3.0}, {-10.0, -0.666667}, {-100.0, -0.960784}};
+  const double expected[4][2] = {
+      {-0.1, 0.904762}, {-1.0, 1.0 / 3.0}, {-10.0, -0.666667}, {-100.0, -0.960784}};
   for (const auto& e : expected) {
     const double z = e[0];
     for (double q0 : {1.0, -2.5, 1e-3}) {
@@ -128,11 +129,13 @@ TEST(Gradient, LeastSquaresExactForLinearFields) {
   bcs[0].type = BcType::farfield;  // ghost values at face centroids
   bcs[1].type = BcType::supersonic_outflow;
   EulerSolver s(m, SchemeOptions{}, bcs);  // the rest: slip walls, ghosts at mirrored centroids
-  const double a[5][4] = {{1, 0.1, 0.2, 0.3}, {0.5, -1, 2, 0}, {0, 0, 0, 1}, {3, 1, 1, 1}, {2, -0.5, 0.25, 4}};
+  const double a[5][4] = {
+      {1, 0.1, 0.2, 0.3}, {0.5, -1, 2, 0}, {0, 0, 0, 1}, {3, 1, 1, 1}, {2, -0.5, 0.25, 4}};
   auto lin = [&](const double* x, double* w) {
     for (int v = 0; v < 5; ++v) w[v] = a[v][0] + a[v][1] * x[0] + a[v][2] * x[1] + a[v][3] * x[2];
   };
-  std::vector<double> w(5 * static_cast<std::size_t>(m.n_cells())), wb(5 * static_cast<std::size_t>(m.n_boundary_faces()));
+  std::vector<double> w(5 * static_cast<std::size_t>(m.n_cells())),
+      wb(5 * static_cast<std::size_t>(m.n_boundary_faces()));
   std::vector<double> g(15 * static_cast<std::size_t>(m.n_cells()));
   for (int c = 0; c < m.n_cells(); ++c) lin(&m.cell_centroid[3 * c], &w[5 * c]);
   for (int b = 0; b < m.n_boundary_faces(); ++b) lin(&s.ghost_points()[3 * b], &wb[5 * b]);
@@ -140,7 +143,8 @@ TEST(Gradient, LeastSquaresExactForLinearFields) {
   double err = 0;
   for (int c = 0; c < m.n_cells(); ++c)
     for (int v = 0; v < 5; ++v)
-      for (int k = 0; k < 3; ++k) err = std::max(err, std::abs(g[15 * c + 3 * v + k] - a[v][1 + k]));
+      for (int k = 0; k < 3; ++k)
+        err = std::max(err, std::abs(g[15 * c + 3 * v + k] - a[v][1 + k]));
   EXPECT_LT(err, 1e-11);
 }
 
@@ -153,10 +157,12 @@ TEST(Limiter, ReconstructionStaysWithinNeighbourBounds) {
     EulerSolver s(m, sch, std::vector<BoundaryCondition>(m.boundary_names.size()));
     std::mt19937 rng(9);
     std::uniform_real_distribution<double> u(0.5, 1.5);
-    std::vector<double> w(5 * static_cast<std::size_t>(m.n_cells())), wb(5 * static_cast<std::size_t>(m.n_boundary_faces()));
+    std::vector<double> w(5 * static_cast<std::size_t>(m.n_cells())),
+        wb(5 * static_cast<std::size_t>(m.n_boundary_faces()));
     for (double& x : w) x = u(rng);
     for (double& x : wb) x = u(rng);
-    std::vector<double> g(15 * static_cast<std::size_t>(m.n_cells())), psi(5 * static_cast<std::size_t>(m.n_cells()));
+    std::vector<double> g(15 * static_cast<std::size_t>(m.n_cells())),
+        psi(5 * static_cast<std::size_t>(m.n_cells()));
     s.least_squares_gradient(w.data(), wb.data(), g.data());
     s.compute_limiter(w.data(), wb.data(), g.data(), psi.data());
     int limited = 0;
@@ -333,4 +339,36 @@ TEST(Gradient, GreenGaussReconstructionDoesNotAmplify) {
               gg);
   EXPECT_LT(gg, 1.0);
   EXPECT_LT(gg, lsq);
+}
+
+TEST(TimeStep, LocalStepCappedAtTheSmallestIsTheGlobalStep) {
+  // local_dt_max_ratio = 1 caps every local step at the smallest one: the same update as global
+  // stepping; a larger cap leaves some cells with larger steps
+  const mesh::TetMesh m = perturbed_box(5, 0.15);
+  std::vector<BoundaryCondition> bcs(m.boundary_names.size());
+  for (auto& bc : bcs) bc.type = BcType::supersonic_outflow;
+  auto run = [&](bool local, double ratio) {
+    EulerSolver s(m, SchemeOptions{}, bcs);
+    s.set_primitive([](const double* x, double* w) {
+      w[0] = 1.0 + 0.1 * std::sin(3 * x[0]);
+      w[1] = 0.3;
+      w[2] = 0.1 * x[1];
+      w[3] = 0.0;
+      w[4] = 1.0 / 1.4 + 0.05 * std::cos(2 * x[2]);
+    });
+    TimeOptions to;
+    to.integrator = Integrator::explicit_euler;
+    to.local_time_step = local;
+    to.local_dt_max_ratio = ratio;
+    s.step(to);
+    return s.q();
+  };
+  const auto global = run(false, 0.0), capped = run(true, 1.0), loose = run(true, 3.0);
+  double d_capped = 0, d_loose = 0;
+  for (std::size_t i = 0; i < global.size(); ++i) {
+    d_capped = std::max(d_capped, std::abs(capped[i] - global[i]));
+    d_loose = std::max(d_loose, std::abs(loose[i] - global[i]));
+  }
+  EXPECT_EQ(d_capped, 0.0);
+  EXPECT_GT(d_loose, 1e-6);
 }
