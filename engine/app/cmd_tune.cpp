@@ -45,30 +45,39 @@ void run_tune(const TuneCliOptions& o) {
 
   std::printf(
       "Ziegler-Nichols tuning of '%s' for vehicle '%s' (control model; criterion: step "
-      "overshoot < %.3g %%)\n\n",
-      res.controller.c_str(), scenario.vehicle.name.c_str(), o.overshoot_pct);
+      "overshoot < %.3g %%, and every large step and the speed loop's steady cruise settle: tail "
+      "oscillation < %.3g %% of the step, < %.3g %% of the tail at a rate/acceleration limit)\n\n",
+      res.controller.c_str(), scenario.vehicle.name.c_str(), o.overshoot_pct,
+      100.0 * opt.settle_amplitude, 100.0 * opt.settle_limited);
   std::printf(
       "| loop       | gain key      |      K_u |   T_u [s] | ZN step  | seed rule        |       "
-      "kp |       ki |       kd | overshoot small | large step | overshoot large | refine | runs "
-      "|\n");
+      "kp |       ki |       kd | overshoot small | large step | overshoot large | tail large "
+      "(limited) | cruise tail (limited) | refine | runs |\n");
   std::printf(
       "|------------|---------------|----------|-----------|----------|------------------|------"
-      "----|----------|----------|-----------------|------------|-----------------|--------|-----"
-      "-|\n");
+      "----|----------|----------|-----------------|------------|-----------------|-----------"
+      "---------|-----------------------|--------|------|\n");
   int failing = 0;
   for (const auto& l : res.loops) {
     const bool ok = l.meets(opt.overshoot_limit);
     if (!ok) ++failing;
+    char cruise[64] = "–";
+    if (l.cruise_speed_m_s > 0.0)
+      std::snprintf(cruise, sizeof cruise, "%.2f%% (%.0f%%) at %.3g", 100.0 * l.tail_amplitude_cruise,
+                    100.0 * l.tail_limited_cruise, l.cruise_speed_m_s);
     std::printf(
         "| %-10s | %-13s | %8.4g | %9.4g | %8.3g | %-16s | %8.4g | %8.4g | %8.4g | %14.2f%% | "
-        "%10.3g | %14.2f%% | %6d | %4d |%s\n",
+        "%10.3g | %14.2f%% | %9.2f%% (%3.0f%%) | %21s | %6d | %4d |%s\n",
         l.loop.c_str(), l.gain_key.c_str(), l.k_u, l.t_u_s, l.zn_step, l.seed_rule.c_str(), l.kp,
-        l.ki, l.kd, 100.0 * l.overshoot, l.large_step, 100.0 * l.overshoot_large, l.refinements,
-        l.simulations, ok ? "" : "  CRITERION NOT MET");
+        l.ki, l.kd, 100.0 * l.overshoot, l.large_step, 100.0 * l.overshoot_large,
+        100.0 * l.tail_amplitude_large, 100.0 * l.tail_limited_large, cruise, l.refinements,
+        l.simulations, ok ? "" : (l.settled ? "  CRITERION NOT MET" : "  DOES NOT SETTLE"));
   }
   if (failing)
-    std::printf("\n%d loop(s) still overshoot by %.3g %% or more after the refinement rounds\n",
-                failing, o.overshoot_pct);
+    std::printf(
+        "\n%d loop(s) still overshoot by %.3g %% or more, or do not settle, after the refinement "
+        "rounds\n",
+        failing, o.overshoot_pct);
   std::printf("\n%s: %s\n", res.controller.c_str(), res.gains_flow_yaml().c_str());
   if (!o.write.empty()) {
     tune::write_gains(o.write, res);
