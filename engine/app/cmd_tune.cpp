@@ -63,8 +63,9 @@ void run_tune(const TuneCliOptions& o) {
     if (!ok) ++failing;
     char cruise[64] = "–";
     if (l.cruise_speed_m_s > 0.0)
-      std::snprintf(cruise, sizeof cruise, "%.2f%% (%.0f%%) at %.3g", 100.0 * l.tail_amplitude_cruise,
-                    100.0 * l.tail_limited_cruise, l.cruise_speed_m_s);
+      std::snprintf(cruise, sizeof cruise, "%.2f%% (%.0f%%) at %.3g",
+                    100.0 * l.tail_amplitude_cruise, 100.0 * l.tail_limited_cruise,
+                    l.cruise_speed_m_s);
     std::printf(
         "| %-10s | %-13s | %8.4g | %9.4g | %8.3g | %-16s | %8.4g | %8.4g | %8.4g | %14.2f%% | "
         "%10.3g | %14.2f%% | %9.2f%% (%3.0f%%) | %21s | %6d | %4d |%s\n",

@@ -69,7 +69,8 @@ void measure_cruise(const std::vector<CruiseSample>& fwd, Flight& f) {
   }
   if (n == 0) return;
   f.cruise_speed_m_s = sum / n;
-  f.cruise_std_vx_m_s = std::sqrt(std::max(0.0, sum2 / n - f.cruise_speed_m_s * f.cruise_speed_m_s));
+  f.cruise_std_vx_m_s =
+      std::sqrt(std::max(0.0, sum2 / n - f.cruise_speed_m_s * f.cruise_speed_m_s));
 }
 
 constexpr double kCornerRadius_m = 0.5;

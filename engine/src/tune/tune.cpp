@@ -550,8 +550,7 @@ class Tuner {
       } else if (!integral.key.empty() && get(params_, integral) > 0.0) {
         ParamMap p = params_;
         set(p, integral, 0.0);
-        source =
-            overshoot_source(worst, analysed(loop, p, worst_large).step, opt_.overshoot_limit);
+        source = overshoot_source(worst, analysed(loop, p, worst_large).step, opt_.overshoot_limit);
       }
       gain_cut =
           source != OvershootSource::kIntegral ||

@@ -12,10 +12,10 @@
 namespace {
 using namespace evtol::tune;
 
-constexpr double kStep = 2.5;        // m/s, a route-sized speed step
-constexpr double kPeriod_s = 1.6;    // the Dodecarotor's limit-cycle period
-constexpr double kWindow_s = 15.0;   // the tuner's large-step window of the speed loop
-constexpr double kAmpLimit = 0.02;   // TuneOptions defaults
+constexpr double kStep = 2.5;       // m/s, a route-sized speed step
+constexpr double kPeriod_s = 1.6;   // the Dodecarotor's limit-cycle period
+constexpr double kWindow_s = 15.0;  // the tuner's large-step window of the speed loop
+constexpr double kAmpLimit = 0.02;  // TuneOptions defaults
 constexpr double kLimitedLimit = 0.05;
 
 struct Signal {

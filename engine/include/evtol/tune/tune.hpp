@@ -11,9 +11,10 @@
 //  3. Seed: classic ZN (PID: K_p = 0.6 K_u, T_i = T_u/2, T_d = T_u/8; P: K_p = 0.5 K_u). An outer
 //     P loop is also capped by bandwidth separation, ω_c ≤ ω_inner / N (N = 3), with
 //     ω_inner = min(2π/T_u, 2.2/t_rise) of the TUNED inner loop (t_rise 10–90 %; a first-order
-//     loop of bandwidth ω has t_rise = 2.2/ω). Periods under 5 time steps (Nyquist) are no T_u. A loop without a
-//     linear K_u gets the bandwidth rule ω_c = ω_inner / N (ω_inner: the inner loop's, or 1/τ_motor
-//     for loops that act on the rotors directly), K_p = ω_c, K_i = K_p ω_c / N, K_d = 0.
+//     loop of bandwidth ω has t_rise = 2.2/ω). Periods under 5 time steps (Nyquist) are no T_u. A
+//     loop without a linear K_u gets the bandwidth rule ω_c = ω_inner / N (ω_inner: the inner
+//     loop's, or 1/τ_motor for loops that act on the rotors directly), K_p = ω_c, K_i = K_p ω_c /
+//     N, K_d = 0.
 //  4. Refinement until BOTH a small linear step (opened limits) and a large, route-sized step
 //     under the scenario's limits overshoot by less than the criterion (1 % of the step). The
 //     cause of an overshoot is found by re-running that step without the integral in question:
@@ -81,8 +82,8 @@ struct TuneOptions {
   std::vector<std::string> axes = {"roll", "pitch", "yaw", "z", "x"};
   double overshoot_limit = 0.01;  ///< the "no overshoot" criterion (fraction of the step)
   int max_refinements = 40;
-  double k_max = 1e4;            ///< search bound on K_u
-  double bandwidth_ratio = 3.0;  ///< N: outer crossover ≤ inner bandwidth / N
+  double k_max = 1e4;              ///< search bound on K_u
+  double bandwidth_ratio = 3.0;    ///< N: outer crossover ≤ inner bandwidth / N
   double settle_amplitude = 0.02;  ///< settled: tail half peak-to-peak below this × step
   double settle_limited = 0.05;    ///< settled: tail fraction at a rate/accel. limit below this
 };
@@ -139,8 +140,7 @@ struct SettlingAnalysis {
   }
 };
 SettlingAnalysis analyze_settling(const std::vector<double>& t_s, const std::vector<double>& y,
-                                  double r, double t_step_s,
-                                  const std::vector<char>& limited = {},
+                                  double r, double t_step_s, const std::vector<char>& limited = {},
                                   double tail_fraction = 0.3);
 
 // ------------------------------------------------------------------ the method's pieces
