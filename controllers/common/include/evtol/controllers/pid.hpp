@@ -55,14 +55,20 @@ class LowPass {
   void reset(double y0) { y_ = y0; }
   double step(double x, double dt_s, double tau_s) {
     if (tau_s <= 0.0) return y_ = x;
-    const double alpha = 1.0 - std::exp(-dt_s / tau_s);
-    y_ += alpha * (x - y_);
+    if (dt_s != dt_cached_ || tau_s != tau_cached_) {  // the exp only when dt or τ change
+      dt_cached_ = dt_s;
+      tau_cached_ = tau_s;
+      alpha_ = 1.0 - std::exp(-dt_s / tau_s);
+    }
+    y_ += alpha_ * (x - y_);
     return y_;
   }
   [[nodiscard]] double value() const { return y_; }
 
  private:
   double y_ = 0.0;
+  // Derived from (dt, τ) only, so not part of a checkpoint.
+  double dt_cached_ = -1.0, tau_cached_ = -1.0, alpha_ = 0.0;
 };
 
 }  // namespace evtol::controllers
