@@ -255,6 +255,7 @@ class Tuner {
     }
     for (const auto& [key, value] : params_)
       if (touched_.count(key)) result.gains_yaml[key] = flow_value(value);
+    if (std::find(order.begin(), order.end(), "x") != order.end()) brake_check(result);
     return result;
   }
 
@@ -366,6 +367,11 @@ class Tuner {
             lim = true;
         }
       }
+      if (record_rotors_) {
+        resp.rotor_omega_cmd_rad_s.resize(v.rotor_omega_cmd_rad_s.size());
+        for (std::size_t i = 0; i < v.rotor_omega_cmd_rad_s.size(); ++i)
+          resp.rotor_omega_cmd_rad_s[i].push_back(v.rotor_omega_cmd_rad_s[i]);
+      }
       resp.t_s.push_back(v.time_s);
       resp.y.push_back(y);
       resp.saturated.push_back(sat ? 1 : 0);
@@ -378,6 +384,45 @@ class Tuner {
       resp.diverged = true;
     }
     return resp;
+  }
+
+  /// Reversals per second of a rotor command above which the braking check reports a limit
+  /// cycle; clean brakes of the shipped vehicles give < 5 /s, the Octorotor's 7 Hz relay cycle of
+  /// issue 3 about 40 /s (docs/controllers.md).
+  static constexpr double kChatterReversals_per_s = 15.0;
+  static constexpr double kChatterMinStep_rad_s = 0.25;  ///< per 1 ms sample
+
+  /// Braking at the acceleration limit from the route's cruise speed (pid_lookahead: kp_pos δ,
+  /// else v_max_xy): the speed setpoint stepped to 0 at t = 0 under the scenario's limits. Its
+  /// tilted trim couples the attitude and vertical loops, which level steps never excite.
+  void brake_check(TuneResult& result) {
+    const LoopSpec vx = loops_for_axis("x").front();
+    const double v_max = params_.at("v_max_xy_m_s").at(0);
+    const double v0 =
+        lookahead_m_ > 0.0 ? std::min(params_.at("kp_pos_xy").at(0) * lookahead_m_, v_max) : v_max;
+    record_rotors_ = true;
+    const StepResponse r = experiment(vx, params_, 0.0, true, 4.0, 0.0, {v0, 0.0, 0.0});
+    record_rotors_ = false;
+    ChatterAnalysis worst{0, 0.0, 0.0, 0.0};
+    for (const auto& u : r.rotor_omega_cmd_rad_s) {
+      const ChatterAnalysis c = analyze_chatter(r.t_s, u, kChatterMinStep_rad_s, r.limited);
+      if (c.reversals_per_s > worst.reversals_per_s) worst = c;
+      worst.max_step = std::max(worst.max_step, c.max_step);
+    }
+    result.brake_chatter = worst;
+    result.brake_speed_m_s = v0;
+    auto log = evtol::log::get("tune");
+    if (worst.reversals_per_s > kChatterReversals_per_s)
+      log->warn(
+          "braking check: the final gains chatter while braking at the acceleration limit from "
+          "{:.3g} m/s: {:.0f} reversals/s of a rotor speed command over {:.2f} s (max step {:.3g} "
+          "rad/s per sample; limit {:.0f} /s) — a limit cycle of the attitude/rate loops against "
+          "alpha_max or the rotor limits (docs/controllers.md)",
+          v0, worst.reversals_per_s, worst.window_s, worst.max_step, kChatterReversals_per_s);
+    else
+      log->info(
+          "braking check from {:.3g} m/s: {:.1f} reversals/s of a rotor command over {:.2f} s", v0,
+          worst.reversals_per_s, worst.window_s);
   }
 
   /// A step's overshoot figures and (large or cruise steps) whether it settles.
@@ -641,6 +686,7 @@ class Tuner {
   double tau_motor_s_ = 0.0;
   double lookahead_m_ = 0.0;  ///< pid_lookahead's δ (0: the controller has none)
   int sims_ = 0;
+  bool record_rotors_ = false;  ///< experiment(): also record every rotor's speed command
 };
 
 }  // namespace
@@ -735,6 +781,29 @@ SettlingAnalysis analyze_settling(const std::vector<double>& t_s, const std::vec
   }
   a.tail_amplitude = 0.5 * (hi - lo) / std::abs(r);
   a.tail_limited = static_cast<double>(n_limited) / n;
+  return a;
+}
+
+ChatterAnalysis analyze_chatter(const std::vector<double>& t_s, const std::vector<double>& u,
+                                double min_step, const std::vector<char>& window) {
+  ChatterAnalysis a;
+  const std::size_t n = std::min(t_s.size(), u.size());
+  const auto in = [&](std::size_t k) { return window.empty() || (k < window.size() && window[k]); };
+  int last_sign = 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    if (!in(k) || !in(k - 1)) {
+      last_sign = 0;  // a gap in the window starts a new run
+      continue;
+    }
+    a.window_s += t_s[k] - t_s[k - 1];
+    const double du = u[k] - u[k - 1];
+    a.max_step = std::max(a.max_step, std::abs(du));
+    if (std::abs(du) < min_step) continue;
+    const int sign = du > 0.0 ? 1 : -1;
+    if (last_sign != 0 && sign != last_sign) ++a.reversals;
+    last_sign = sign;
+  }
+  a.reversals_per_s = a.window_s > 0.0 ? a.reversals / a.window_s : 0.0;
   return a;
 }
 

@@ -77,6 +77,18 @@ struct LoopResult {
   }
 };
 
+/// Chatter of an actuator command u(t): over the samples with `window` set (all when empty), the
+/// reversals of the slope's sign, counting only sample-to-sample changes |Δu| ≥ min_step (a
+/// monotone ramp or one jump gives none; a relay limit cycle two per period). Exposed for tests.
+struct ChatterAnalysis {
+  int reversals = 0;
+  double window_s = 0.0;         ///< time covered by the window's samples
+  double reversals_per_s = 0.0;  ///< reversals / window_s (0 for an empty window)
+  double max_step = 0.0;         ///< largest |Δu| between consecutive window samples
+};
+ChatterAnalysis analyze_chatter(const std::vector<double>& t_s, const std::vector<double>& u,
+                                double min_step, const std::vector<char>& window = {});
+
 struct TuneOptions {
   /// Axes to tune: any of roll, pitch, yaw, z, x (x also sets y: the horizontal gains are shared).
   std::vector<std::string> axes = {"roll", "pitch", "yaw", "z", "x"};
@@ -93,6 +105,11 @@ struct TuneResult {
   std::vector<LoopResult> loops;
   /// Final parameter values that tune set (gain keys only), as YAML flow values by key.
   std::map<std::string, std::string> gains_yaml;
+  /// Braking check (horizontal axis tuned): the speed setpoint stepped to 0 from the route's
+  /// cruise speed under the scenario's limits, final gains; the worst rotor's command chatter
+  /// while the acceleration command is at its limit. reversals_per_s < 0: not run.
+  ChatterAnalysis brake_chatter{0, 0.0, -1.0, 0.0};
+  double brake_speed_m_s = 0.0;
   /// The same as one YAML flow mapping.
   [[nodiscard]] std::string gains_flow_yaml() const;
 };
@@ -149,6 +166,8 @@ struct StepResponse {
   std::vector<double> t_s, y;
   std::vector<char> saturated;  ///< empty: never saturated
   std::vector<char> limited;    ///< a body-rate or acceleration limit active (empty: never)
+  /// Per rotor, its speed command per sample (filled by the braking check only).
+  std::vector<std::vector<double>> rotor_omega_cmd_rad_s;
   bool diverged = false;
 };
 /// A P-only closed-loop experiment: gain k, step height `step` applied at t_step_s.
