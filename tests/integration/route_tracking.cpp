@@ -17,6 +17,7 @@
 #include "evtol/plugin/registry.hpp"
 #include "evtol/sim/controller.hpp"
 #include "evtol/sim/simulation.hpp"
+#include "evtol/tune/tune.hpp"
 
 namespace fs = std::filesystem;
 using namespace evtol;
@@ -41,6 +42,9 @@ struct Flight {
   /// plateau), its middle 60 %: std of v_x and max |q| (pitch rate).
   double cruise_speed_m_s = 0, cruise_std_vx_m_s = 0, cruise_max_q_rad_s = 0;
   double cruise_t0_s = 0, cruise_t1_s = 0;
+  /// Rotor-command chatter while braking (deceleration phase, 2 ms grid, worst rotor): the largest
+  /// |Δω_cmd| between samples and the reversals per second of dω_cmd/dt (tune::analyze_chatter).
+  double brake_max_domega_cmd_rad_s = 0, brake_reversals_per_s = 0;
 };
 
 struct CruiseSample {
@@ -74,6 +78,7 @@ void measure_cruise(const std::vector<CruiseSample>& fwd, Flight& f) {
 }
 
 constexpr double kCornerRadius_m = 0.5;
+constexpr double kChatterMinStep_rad_s = 0.5;  // per 2 ms sample (the tuner: 0.25 per 1 ms)
 
 double distance_to_corner(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& w) {
   double best = 1e300;
@@ -110,6 +115,8 @@ Flight fly(const std::string& scenario_file) {
   long n = 0;
   std::vector<CruiseSample> fwd;
   fwd.reserve(100000);
+  std::vector<double> brake_t_s;
+  std::vector<std::vector<double>> brake_omega_cmd;  // per rotor
   sim::SimulationOptions so;
   so.on_step = [&](const sim::StepView& v) {
     const Eigen::Vector3d& a = v.acc_world_m_s2;
@@ -126,6 +133,12 @@ Flight fly(const std::string& scenario_file) {
     if (v.phase == "forward_acceleration" || v.phase == "deceleration")
       fwd.push_back({v.time_s, v.state.vel_world_m_s.x(), v.state.omega_body_rad_s.y()});
     if (t_prev < 0.0 || v.time_s - t_prev >= 0.002 - 1e-9) {
+      if (v.phase == "deceleration") {
+        brake_t_s.push_back(v.time_s);
+        brake_omega_cmd.resize(v.rotor_omega_cmd_rad_s.size());
+        for (std::size_t i = 0; i < v.rotor_omega_cmd_rad_s.size(); ++i)
+          brake_omega_cmd[i].push_back(v.rotor_omega_cmd_rad_s[i]);
+      }
       if (t_prev >= 0.0) {
         const Eigen::Vector3d j = (a - a_prev) / (v.time_s - t_prev);
         f.peak_jerk_m_s3 = std::max(f.peak_jerk_m_s3, j.norm());
@@ -139,6 +152,11 @@ Flight fly(const std::string& scenario_file) {
   f.summary = simulation.run();
   f.rms_acc_z_m_s2 = n ? std::sqrt(sum_az2 / static_cast<double>(n)) : 0.0;
   measure_cruise(fwd, f);
+  for (const auto& u : brake_omega_cmd) {
+    const tune::ChatterAnalysis c = tune::analyze_chatter(brake_t_s, u, kChatterMinStep_rad_s);
+    f.brake_max_domega_cmd_rad_s = std::max(f.brake_max_domega_cmd_rad_s, c.max_step);
+    f.brake_reversals_per_s = std::max(f.brake_reversals_per_s, c.reversals_per_s);
+  }
   std::printf(
       "%-28s completed %d  t %.2f s  final err %.3f m  cross-track %.3f m  route dev %.3f m "
       "(outside corners %.3f m)  alt overshoot %.3f m  peak |a| %.3f (z %.3f) m/s^2  peak |j| %.2f "
@@ -152,6 +170,8 @@ Flight fly(const std::string& scenario_file) {
   std::printf("    cruise %.2f .. %.2f s: v_x %.3f m/s, std %.4f m/s, max |q| %.4f rad/s\n",
               f.cruise_t0_s, f.cruise_t1_s, f.cruise_speed_m_s, f.cruise_std_vx_m_s,
               f.cruise_max_q_rad_s);
+  std::printf("    braking: max |d omega_cmd| %.1f rad/s per 2 ms, %.1f reversals/s\n",
+              f.brake_max_domega_cmd_rad_s, f.brake_reversals_per_s);
   for (const auto& p : f.summary.phases)
     std::printf("    phase %-22s %7.2f .. %7.2f s\n", p.name.c_str(), p.t_start_s, p.t_end_s);
   return f;
@@ -168,8 +188,8 @@ Flight fly(const std::string& scenario_file) {
 struct Bounds {
   double max_deviation_m, max_deviation_outside_corners_m, max_overshoot_m, t_min_s, t_max_s;
 };
-// pid_lookahead with the tuner's gains (measured: route dev 0.104 / 0.098 m, outside corners
-// 0.036 / 0.026 m, overshoot 0.000 / 0.001 m, 24.3 / 29.8 s incl. settle, Octorotor /
+// pid_lookahead with the tuner's gains (measured: route dev 0.055 / 0.086 m, outside corners
+// 0.046 / 0.038 m, overshoot 0.000 / 0.000 m, 23.7 / 27.6 s incl. settle, Octorotor /
 // Dodecarotor).
 constexpr Bounds kPidBounds{0.12, 0.08, 0.02, 20.0, 30.0};
 // jerk_limited (measured: 0.020 / 0.048 m, outside corners 0.013 / 0.045 m, overshoot 0.000 m,
@@ -182,7 +202,19 @@ constexpr Bounds kJerkBounds{0.10, 0.10, 0.02, 25.0, 33.0};
 constexpr double kCruiseStdVx_m_s = 0.05;
 constexpr double kCruiseMaxQ_rad_s = 0.1;  // a tenth of the vehicles' pitch-rate limit (1 rad/s)
 
+// No rotor-command chatter while braking: the Octorotor's pid_lookahead with kp_att 10.6 flew its
+// deceleration in a 7 Hz relay cycle of the pitch loop (ω_cmd 135 <-> 265 rad/s, 60.9 rad/s per
+// 2 ms, 58.3 reversals/s; docs/controllers.md); after the braking-checked tuning 4.7 rad/s, 7.7 /s.
+// The Dodecarotor's pid_lookahead (17.1 rad/s, 11.5 /s) is its pitch command reversing at the
+// clamp, once at the start and end of braking; jerk_limited < 4 rad/s, < 1 /s.
+constexpr double kBrakeMaxDomegaCmd_rad_s = 25.0;
+constexpr double kBrakeReversals_per_s = 20.0;
+
 void expect_route_flown(const Flight& f, const Bounds& b) {
+  EXPECT_LT(f.brake_max_domega_cmd_rad_s, kBrakeMaxDomegaCmd_rad_s)
+      << "rotor commands jump while braking";
+  EXPECT_LT(f.brake_reversals_per_s, kBrakeReversals_per_s)
+      << "rotor commands chatter while braking";
   EXPECT_GT(f.cruise_speed_m_s, 1.0);
   EXPECT_LT(f.cruise_std_vx_m_s, kCruiseStdVx_m_s) << "forward segment does not cruise steadily";
   EXPECT_LT(f.cruise_max_q_rad_s, kCruiseMaxQ_rad_s) << "pitch rate oscillates in cruise";

@@ -89,5 +89,5 @@ rotors:
      blade_meshes: [{file: meshes/blades_cw.obj, format: obj, scale: 1.0, closed: true}]}
   - {name: rotor_8, position_m: [1.34987, -1.34987, 0.565], axis: [0, 0, 1], spin: ccw, coaxial_partner: rotor_7}
 controller_defaults:
-  pid_lookahead: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 0.253698, kd_vel_z: 2.98776, ki_rate: [106.685, 105.054, 0.462963], ki_vel_xy: 0.26402, ki_vel_z: 42.6564, kp_att: [10.5869, 10.5869, 1.54062], kp_pos_xy: 1.16044, kp_pos_z: 1.82642, kp_rate: [254.922, 252.176, 6.66667], kp_vel_xy: 5.71889, kp_vel_z: 159.654, lookahead_m: 3.0, a_max_xy_m_s2: 3.0, a_max_up_m_s2: 2.0, a_max_down_m_s2: 2.0}
+  pid_lookahead: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 0.369948, kd_vel_z: 2.98776, ki_rate: [106.685, 105.054, 0.462963], ki_vel_xy: 0.0553675, ki_vel_z: 42.6564, kp_att: [7.71783, 7.71783, 1.54062], kp_pos_xy: 1.18157, kp_pos_z: 1.82642, kp_rate: [254.922, 252.176, 6.66667], kp_vel_xy: 5.65728, kp_vel_z: 159.654, lookahead_m: 3.0, a_max_xy_m_s2: 3.0, a_max_up_m_s2: 2.0, a_max_down_m_s2: 2.0}
   jerk_limited: {kd_rate: [4.75884, 4.72919, 0], kd_vel_xy: 0.202958, kd_vel_z: 0.0220458, ki_rate: [106.685, 105.054, 0.462963], ki_vel_xy: 0.0268107, ki_vel_z: 0.00567001, kp_att: [10.5869, 10.5869, 1.54062], kp_pos_xy: 0.55931, kp_pos_z: 0.673401, kp_rate: [254.922, 252.176, 6.66667], kp_vel_xy: 1.82242, kp_vel_z: 1.84069}

@@ -225,6 +225,23 @@ class Tuner {
         specs.push_back(loop);
         result.loops.push_back(tune_loop(loop));
       }
+    // Braking check: while the final gains chatter braking at the acceleration limit, cut the
+    // roll/pitch attitude gain (the loop gain of the tilted relay cycle) and re-tune the
+    // horizontal speed and position loops, which must stay slower than the attitude response.
+    const bool has_x = std::find(order.begin(), order.end(), "x") != order.end();
+    const bool has_att = std::find(order.begin(), order.end(), "pitch") != order.end() ||
+                         std::find(order.begin(), order.end(), "roll") != order.end();
+    if (has_x) {
+      for (int cut = 0; brake_check(result) && has_att && cut < kMaxBrakeCuts; ++cut) {
+        auto& ka = params_.at("kp_att");
+        ka.at(0) *= kBrakeCut;
+        ka.at(1) *= kBrakeCut;
+        evtol::log::get("tune")->info("braking check: kp_att roll/pitch cut to {:.4g}; re-tuning x",
+                                      ka.at(1));
+        for (std::size_t i = 0; i < specs.size(); ++i)
+          if (specs[i].name == "vx" || specs[i].name == "x") result.loops[i] = tune_loop(specs[i]);
+      }
+    }
     // An outer loop's refinement may have lowered its inner loop's K_i: report every loop's
     // final gains and step figures with the final parameter set.
     for (std::size_t i = 0; i < specs.size(); ++i) {
@@ -255,7 +272,6 @@ class Tuner {
     }
     for (const auto& [key, value] : params_)
       if (touched_.count(key)) result.gains_yaml[key] = flow_value(value);
-    if (std::find(order.begin(), order.end(), "x") != order.end()) brake_check(result);
     return result;
   }
 
@@ -395,7 +411,10 @@ class Tuner {
   /// Braking at the acceleration limit from the route's cruise speed (pid_lookahead: kp_pos δ,
   /// else v_max_xy): the speed setpoint stepped to 0 at t = 0 under the scenario's limits. Its
   /// tilted trim couples the attitude and vertical loops, which level steps never excite.
-  void brake_check(TuneResult& result) {
+  static constexpr double kBrakeCut = 0.9;
+  static constexpr int kMaxBrakeCuts = 10;
+  /// Returns whether the gains chatter.
+  bool brake_check(TuneResult& result) {
     const LoopSpec vx = loops_for_axis("x").front();
     const double v_max = params_.at("v_max_xy_m_s").at(0);
     const double v0 =
@@ -423,6 +442,7 @@ class Tuner {
       log->info(
           "braking check from {:.3g} m/s: {:.1f} reversals/s of a rotor command over {:.2f} s", v0,
           worst.reversals_per_s, worst.window_s);
+    return worst.reversals_per_s > kChatterReversals_per_s;
   }
 
   /// A step's overshoot figures and (large or cruise steps) whether it settles.
