@@ -13,35 +13,18 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <new>
 #include <string>
 #include <vector>
 
+#include "alloc_counter.hpp"
 #include "evtol/config/scenario.hpp"
 #include "evtol/core/error.hpp"
 #include "evtol/core/log.hpp"
 #include "evtol/plugin/registry.hpp"
 #include "evtol/sim/simulation.hpp"
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocs{0};
-}  // namespace
-// GCC 12 inlines these replacements into callers whose allocation it saw come from operator new
-// and then flags the free() as mismatched; malloc/free are the pair actually used here.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { ::operator delete(p); }
-void operator delete[](void* p, std::size_t) noexcept { ::operator delete[](p); }
-#pragma GCC diagnostic pop
+using evtol::test::g_allocs;
+using evtol::test::g_counting;
 
 namespace {
 

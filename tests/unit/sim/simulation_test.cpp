@@ -7,16 +7,13 @@
 #include <cstdlib>
 #include <new>
 
+#include "alloc_counter.hpp"
 #include "evtol/body/rigid_body.hpp"
 #include "evtol/core/error.hpp"
 #include "unit/sim/test_controller.hpp"
 #include "unit/sim/test_vehicles.hpp"
 
 // Allocation counting: alloc_counter.cpp replaces the global operator new in this binary.
-namespace evtol::test {
-extern std::atomic<bool> g_counting;
-extern std::atomic<long> g_allocs;
-}  // namespace evtol::test
 using evtol::test::g_allocs;
 using evtol::test::g_counting;
 

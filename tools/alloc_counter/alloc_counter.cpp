@@ -1,6 +1,5 @@
-// Replaces the global operator new of the unit_sim binary to count allocations while
-// g_counting is set (used to prove that the time loop allocates nothing per step).
-#include <atomic>
+#include "alloc_counter.hpp"
+
 #include <cstdlib>
 #include <new>
 
@@ -9,6 +8,10 @@ std::atomic<bool> g_counting{false};
 std::atomic<long> g_allocs{0};
 }  // namespace evtol::test
 
+// GCC 12 may inline these replacements into callers whose allocation it saw come from operator
+// new and then flag the free() as mismatched; malloc/free are the pair actually used here.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   if (evtol::test::g_counting.load(std::memory_order_relaxed)) {
     evtol::test::g_allocs.fetch_add(1, std::memory_order_relaxed);
@@ -21,3 +24,4 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { ::operator delete(p); }
 void operator delete[](void* p, std::size_t) noexcept { ::operator delete[](p); }
+#pragma GCC diagnostic pop
