@@ -1,13 +1,16 @@
 #include "evtol/record/timeseries.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cstring>
 #include <fmt/format.h>
 #include <stdexcept>
+#include <utility>
 
 #include "evtol/core/error.hpp"
 #include "evtol/record/number_format.hpp"
+#include "significant.hpp"
 
 namespace evtol::record {
 
@@ -32,6 +35,35 @@ std::vector<std::string> timeseries_columns(std::size_t rotor_count) {
 namespace {
 constexpr std::size_t kBufferBytes = 1 << 18;
 constexpr std::size_t kMaxFieldChars = kMaxNumberChars + 1;  // number and separator
+
+/// ",v1,v2,..." at p with D significant digits, the formatter inlined (all but the rare value
+/// outside its range go through detail::write_significant_fast<D>).
+template <int D>
+char* write_fields(char* p, std::span<const double> values) {
+  for (const double v : values) {
+    *p++ = ',';
+    char* q = detail::write_significant_fast<D>(p, v);
+    p = q != nullptr ? q : write_significant(p, v, D);
+  }
+  return p;
+}
+
+char* write_fields_any(char* p, std::span<const double> values, int digits) {
+  for (const double v : values) {
+    *p++ = ',';
+    p = write_significant(p, v, digits);
+  }
+  return p;
+}
+
+using FieldWriter = char* (*)(char*, std::span<const double>);
+/// Indexed by the digit count 3..kMaxFastDigits.
+template <int... I>
+constexpr std::array<FieldWriter, sizeof...(I)> field_writers(std::integer_sequence<int, I...>) {
+  return {&write_fields<I + 3>...};
+}
+constexpr auto kFieldWriters =
+    field_writers(std::make_integer_sequence<int, detail::kMaxFastDigits - 2>{});
 }  // namespace
 
 CsvTimeSeriesWriter::CsvTimeSeriesWriter(std::filesystem::path path, std::size_t flush_every_rows,
@@ -77,9 +109,11 @@ void CsvTimeSeriesWriter::row(std::span<const double> values, std::string_view p
     std::memcpy(p, phase.data(), phase.size());
     p += phase.size();
   }
-  for (std::size_t i = 1; i < values.size(); ++i) {
-    *p++ = ',';
-    p = write_significant(p, values[i], digits_);
+  if (values.size() > 1) {
+    const auto rest = values.subspan(1);
+    p = digits_ <= detail::kMaxFastDigits
+            ? kFieldWriters[static_cast<std::size_t>(digits_ - 3)](p, rest)
+            : write_fields_any(p, rest, digits_);
   }
   *p++ = '\n';
   used_ = static_cast<std::size_t>(p - buf_.data());

@@ -1,7 +1,10 @@
 // write_significant against printf's "%.<d>g" (the C library's correctly rounded conversion).
 #include <gtest/gtest.h>
 
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
@@ -81,5 +84,94 @@ TEST(NumberFormat, RoundTripsAtSeventeenDigits) {
   for (int i = 0; i < 10000; ++i) {
     const double x = d(rng);
     EXPECT_EQ(std::strtod(ours(x, 17).c_str(), nullptr), x);
+  }
+}
+
+// --- The fast path's pieces (engine/src/record/significant.hpp, private to the engine) ---------
+#include "../../../engine/src/record/significant.hpp"
+
+namespace {
+
+std::string digits_of(const evtol::record::detail::Digits16& d) {
+  char b[16];
+  std::memcpy(b, &d.w1, 8);
+  std::memcpy(b + 8, &d.w2, 8);
+  return std::string(b, 16);
+}
+
+std::string padded16(std::uint64_t hi, std::uint64_t lo) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%08llu%08llu", static_cast<unsigned long long>(hi),
+                static_cast<unsigned long long>(lo));
+  return b;
+}
+
+int significant_count(const std::string& s) {
+  int n = static_cast<int>(s.size());
+  while (n > 0 && s[static_cast<std::size_t>(n - 1)] == '0') --n;
+  return n;
+}
+
+}  // namespace
+
+// The SIMD and SWAR digit conversions give the zero-padded decimal digits and the count without
+// trailing zeros. Every 4-digit lane value (where the multiplier constants must be exact) in both
+// halves, then random 16-digit pairs.
+TEST(NumberFormatDigits, EightDigitLanesAreExactForEveryFourDigitValue) {
+  using namespace evtol::record::detail;
+  for (std::uint32_t y = 0; y < 10000; ++y) {
+    for (const std::uint32_t v : {y, y * 10000u, y * 10001u}) {
+      const std::string want = padded16(v, 0);
+      const Digits16 swar = digits16_swar(v, 0);
+      ASSERT_EQ(digits_of(swar), want) << v;
+      ASSERT_EQ(swar.n, significant_count(want)) << v;
+#if defined(EVTOL_RECORD_SSE2)
+      const Digits16 simd = digits16_sse2(v, 0);
+      ASSERT_EQ(digits_of(simd), want) << v;
+      ASSERT_EQ(simd.n, swar.n) << v;
+#endif
+    }
+  }
+}
+
+TEST(NumberFormatDigits, SixteenAndNineDigitConversionsAgree) {
+  using namespace evtol::record::detail;
+  std::mt19937_64 rng(42);
+  std::uniform_int_distribution<std::uint32_t> eight(0, 99999999), one(0, 9);
+  for (int i = 0; i < 200000; ++i) {
+    const std::uint32_t hi = eight(rng), lo = i % 4 == 0 ? (eight(rng) / 1000) * 1000 : eight(rng);
+    const std::string want = padded16(hi, lo);
+    const Digits16 d = digits16(hi, lo);
+    ASSERT_EQ(digits_of(d), want);
+    ASSERT_EQ(d.n, significant_count(want));
+    const std::uint32_t first = one(rng), rest = i % 3 == 0 ? (eight(rng) / 100) * 100 : eight(rng);
+    const Digits16 d9 = digits9(first, rest);
+    const std::string want9 = padded16(first * 10000000ull + rest / 10, (rest % 10) * 10000000ull);
+    ASSERT_EQ(digits_of(d9), want9) << first << " " << rest;
+    ASSERT_EQ(d9.n, significant_count(want9)) << first << " " << rest;
+  }
+}
+
+// 17 digits (the `t` column): simulation times take a path without std::to_chars; the text must be
+// to_chars' shortest round trip, for multiples of every usual step and for arbitrary values.
+TEST(NumberFormat, ExactTimesAreToCharsShortest) {
+  std::mt19937_64 rng(3);
+  std::uniform_int_distribution<long> steps(0, 50000000);
+  std::uniform_real_distribution<double> any(-2e5, 2e5);
+  for (const double dt : {1e-3, 2e-3, 5e-4, 1e-4, 2.5e-4, 1e-2, 0.1, 1.0 / 3.0}) {
+    for (int i = 0; i < 20000; ++i) {
+      const double t = static_cast<double>(steps(rng) % (i % 2 ? 100000 : 50000000)) * dt;
+      char want[64];
+      char* end = std::to_chars(want, want + sizeof want, t).ptr;
+      ASSERT_EQ(ours(t, 17), std::string(want, end)) << "t = " << t << " (dt " << dt << ")";
+      end = std::to_chars(want, want + sizeof want, -t).ptr;
+      ASSERT_EQ(ours(-t, 17), std::string(want, end)) << "t = " << -t;
+    }
+  }
+  for (int i = 0; i < 20000; ++i) {
+    const double x = any(rng);
+    char want[64];
+    char* end = std::to_chars(want, want + sizeof want, x).ptr;
+    ASSERT_EQ(ours(x, 17), std::string(want, end));
   }
 }
