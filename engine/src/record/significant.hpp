@@ -12,7 +12,10 @@
 #include <array>
 #include <bit>
 #include <cstdint>
+#include <cstddef>
 #include <cstring>
+
+#include "evtol/record/number_format.hpp"
 
 #if defined(__SSE2__) && defined(__x86_64__)
 #define EVTOL_RECORD_SSE2 1
@@ -78,6 +81,15 @@ inline void store64(char* p, std::uint64_t w) { std::memcpy(p, &w, 8); }
 struct Digits16 {
   std::uint64_t w1, w2;  ///< digits 0..7 and 8..15
   int n;                 ///< significant digits without trailing zeros (>= 1 when hi > 0)
+#if defined(EVTOL_RECORD_SSE2)
+  __m128i v;  ///< the same 16 bytes, kept in the vector register (stored without a round trip)
+  void store(char* p) const { _mm_storeu_si128(reinterpret_cast<__m128i*>(p), v); }
+#else
+  void store(char* p) const {
+    store64(p, w1);
+    store64(p + 8, w2);
+  }
+#endif
 };
 
 /// Scalar twin: the 8 digits of v < 10^8 split branch-free in SWAR lanes, 4+4 digits, 2+2 in
@@ -95,7 +107,14 @@ inline int swar_trailing_zero_digits(std::uint64_t w) { return w ? std::countl_z
 inline Digits16 digits16_swar(std::uint32_t hi, std::uint32_t lo) {
   const std::uint64_t a = swar_digits8(hi), b = swar_digits8(lo);
   const int n = b ? 16 - swar_trailing_zero_digits(b) : 8 - swar_trailing_zero_digits(a);
-  return {a | kAsciiZeros, b | kAsciiZeros, n};
+  Digits16 d{};
+  d.w1 = a | kAsciiZeros;
+  d.w2 = b | kAsciiZeros;
+  d.n = n;
+#if defined(EVTOL_RECORD_SSE2)
+  d.v = _mm_set_epi64x(static_cast<long long>(d.w2), static_cast<long long>(d.w1));
+#endif
+  return d;
 }
 
 #if defined(EVTOL_RECORD_SSE2)
@@ -123,7 +142,7 @@ inline Digits16 digits16_sse2(std::uint32_t hi, std::uint32_t lo) {
   const __m128i ascii = _mm_add_epi8(d, _mm_set1_epi8('0'));
   const auto w1 = static_cast<std::uint64_t>(_mm_cvtsi128_si64(ascii));
   const auto w2 = static_cast<std::uint64_t>(_mm_cvtsi128_si64(_mm_unpackhi_epi64(ascii, ascii)));
-  return {w1, w2, nonzero ? 32 - std::countl_zero(nonzero) : 0};
+  return {w1, w2, nonzero ? 32 - std::countl_zero(nonzero) : 0, ascii};
 }
 #endif
 
@@ -146,7 +165,7 @@ inline Digits16 digits9(std::uint32_t first, std::uint32_t rest) {
   const __m128i ascii = _mm_add_epi8(d, _mm_set1_epi8('0'));
   const auto w1 = static_cast<std::uint64_t>(_mm_cvtsi128_si64(ascii));
   const auto w2 = static_cast<std::uint64_t>(_mm_cvtsi128_si64(_mm_unpackhi_epi64(ascii, ascii)));
-  return {w1, w2, nonzero ? 32 - std::countl_zero(nonzero) : 0};
+  return {w1, w2, nonzero ? 32 - std::countl_zero(nonzero) : 0, ascii};
 #else
   return digits16_swar(first * 10000000u + rest / 10u, (rest % 10u) * 10000000u);
 #endif
@@ -167,6 +186,50 @@ inline void scale(double a, unsigned biased_exp, std::uint64_t& m, int& e) {
   }
   // m >= 10^(D-1) holds: e is too high only when a lies within an ulp below a power of ten,
   // and then m rounds to exactly 10^(D-1).
+}
+
+/// The printf "%.Dg" layout (C11 7.21.6.1) of the rounded digits d with decimal exponent e:
+/// sign, then fixed notation for -4 <= e < D, scientific (d[.ddd]e±XX, at least two exponent
+/// digits) otherwise. Writes up to 48 bytes at out (scratch past the returned end).
+template <int D>
+inline char* layout(char* out, bool neg, int e, const Digits16& d) {
+  char* p = out;
+  *p = '-';
+  p += neg;
+  if (e >= 0 && e < D) {
+    const int k = e + 1;  // integer digits
+    d.store(p);
+    p[k] = '.';
+    // The fraction d[k..] one byte to the right, from the words shifted in registers.
+    if (k < 8) {
+      store64(p + k + 1, (d.w1 >> (8 * k)) | (d.w2 << (64 - 8 * k)));
+      store64(p + k + 9, d.w2 >> (8 * k));
+    } else {
+      store64(p + k + 1, d.w2 >> (8 * (k - 8)));
+    }
+    return p + (d.n > k ? d.n + 1 : k);
+  }
+  if (e < 0 && e >= -4) {
+    store64(p, 0x3030303030302E30ull);  // "0.000000": "0." and -e - 1 <= 3 leading zeros
+    d.store(p + 1 - e);
+    return p + 1 - e + d.n;
+  }
+  // Scientific: d[.ddd]e±XX (at least two exponent digits, as printf).
+  d.store(p + 1);
+  p[0] = static_cast<char>(d.w1);
+  p[1] = '.';
+  p += d.n > 1 ? d.n + 1 : 1;
+  p[0] = 'e';
+  p[1] = e < 0 ? '-' : '+';
+  auto ae = static_cast<unsigned>(e < 0 ? -e : e);
+  if (ae >= 100) {
+    p[2] = static_cast<char>('0' + ae / 100);
+    ae %= 100;
+    ++p;
+  }
+  p[2] = static_cast<char>('0' + ae / 10);
+  p[3] = static_cast<char>('0' + ae % 10);
+  return p + 4;
 }
 
 /// The printf "%.Dg" text of x for 1 <= D <= kMaxFastDigits; nullptr where the caller must
@@ -199,47 +262,32 @@ inline char* write_significant_fast(char* out, double x) {
                  static_cast<std::uint32_t>((m - top * kPow10U64[D - 8]) * kPow10U64[16 - D]));
   }
 
-  char* p = out;
-  *p = '-';
-  p += bits >> 63;
-  // printf %g (C11 7.21.6.1): fixed for -4 <= e < D, else scientific.
-  if (e >= 0 && e < D) {
-    const int k = e + 1;  // integer digits
-    store64(p, d.w1);
-    store64(p + 8, d.w2);
-    p[k] = '.';
-    // The fraction d[k..] one byte to the right, from the words shifted in registers.
-    if (k < 8) {
-      store64(p + k + 1, (d.w1 >> (8 * k)) | (d.w2 << (64 - 8 * k)));
-      store64(p + k + 9, d.w2 >> (8 * k));
-    } else {
-      store64(p + k + 1, d.w2 >> (8 * (k - 8)));
-    }
-    return p + (d.n > k ? d.n + 1 : k);
-  }
-  if (e < 0 && e >= -4) {
-    store64(p, 0x3030303030302E30ull);  // "0.000000": "0." and -e - 1 <= 3 leading zeros
-    store64(p + 1 - e, d.w1);
-    store64(p + 9 - e, d.w2);
-    return p + 1 - e + d.n;
-  }
-  // Scientific: d[.ddd]e±XX (at least two exponent digits, as printf).
-  store64(p + 1, d.w1);
-  store64(p + 9, d.w2);
-  p[0] = static_cast<char>(d.w1);
-  p[1] = '.';
-  p += d.n > 1 ? d.n + 1 : 1;
-  p[0] = 'e';
-  p[1] = e < 0 ? '-' : '+';
-  auto ae = static_cast<unsigned>(e < 0 ? -e : e);
-  if (ae >= 100) {
-    p[2] = static_cast<char>('0' + ae / 100);
-    ae %= 100;
-    ++p;
-  }
-  p[2] = static_cast<char>('0' + ae / 10);
-  p[3] = static_cast<char>('0' + ae % 10);
-  return p + 4;
+  return layout<D>(out, (bits >> 63) != 0, e, d);
 }
+
+}  // namespace evtol::record::detail
+
+namespace evtol::record::detail {
+
+/// ",v0,v1,..." at p with D significant digits, one number at a time (the portable path).
+template <int D>
+inline char* fields_scalar(char* p, const double* v, std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i) {
+    *p++ = ',';
+    char* q = write_significant_fast<D>(p, v[i]);
+    p = q != nullptr ? q : write_significant(p, v[i], D);
+  }
+  return p;
+}
+
+using FieldsWriter = char* (*)(char*, const double*, std::size_t);
+
+/// fields_scalar<digits> for 3 <= digits <= kMaxFastDigits, else nullptr (timeseries.cpp).
+FieldsWriter scalar_fields_writer(int digits);
+
+/// The same text as fields_scalar<digits>, four numbers at a time in AVX2 lanes (exponent,
+/// scaling, rounding and digits; the layout per number), for 3 <= digits <= 9 on CPUs with AVX2
+/// (checked once at run time, fields_avx2.cpp); nullptr otherwise.
+FieldsWriter avx2_fields_writer(int digits);
 
 }  // namespace evtol::record::detail

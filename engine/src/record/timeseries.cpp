@@ -36,42 +36,43 @@ namespace {
 constexpr std::size_t kBufferBytes = 1 << 18;
 constexpr std::size_t kMaxFieldChars = kMaxNumberChars + 1;  // number and separator
 
-/// ",v1,v2,..." at p with D significant digits, the formatter inlined (all but the rare value
-/// outside its range go through detail::write_significant_fast<D>).
-template <int D>
-char* write_fields(char* p, std::span<const double> values) {
-  for (const double v : values) {
+char* fields_any(char* p, const double* v, std::size_t count, int digits) {
+  for (std::size_t i = 0; i < count; ++i) {
     *p++ = ',';
-    char* q = detail::write_significant_fast<D>(p, v);
-    p = q != nullptr ? q : write_significant(p, v, D);
+    p = write_significant(p, v[i], digits);
   }
   return p;
 }
 
-char* write_fields_any(char* p, std::span<const double> values, int digits) {
-  for (const double v : values) {
-    *p++ = ',';
-    p = write_significant(p, v, digits);
-  }
-  return p;
-}
-
-using FieldWriter = char* (*)(char*, std::span<const double>);
-/// Indexed by the digit count 3..kMaxFastDigits.
 template <int... I>
-constexpr std::array<FieldWriter, sizeof...(I)> field_writers(std::integer_sequence<int, I...>) {
-  return {&write_fields<I + 3>...};
+constexpr std::array<detail::FieldsWriter, sizeof...(I)> scalar_writers(
+    std::integer_sequence<int, I...>) {
+  return {&detail::fields_scalar<I + 3>...};
 }
-constexpr auto kFieldWriters =
-    field_writers(std::make_integer_sequence<int, detail::kMaxFastDigits - 2>{});
+/// Indexed by the digit count 3..kMaxFastDigits.
+constexpr auto kScalarWriters =
+    scalar_writers(std::make_integer_sequence<int, detail::kMaxFastDigits - 2>{});
+
+/// The fastest writer of the digit count: AVX2 batches where the CPU has them (3..9 digits),
+/// else the inlined scalar path (3..12), else nullptr (fields_any).
+detail::FieldsWriter pick_fields_writer(int digits) {
+  if (auto* f = detail::avx2_fields_writer(digits)) return f;
+  return detail::scalar_fields_writer(digits);
+}
 }  // namespace
+
+detail::FieldsWriter detail::scalar_fields_writer(int digits) {
+  if (digits < 3 || digits > kMaxFastDigits) return nullptr;
+  return kScalarWriters[static_cast<std::size_t>(digits - 3)];
+}
 
 CsvTimeSeriesWriter::CsvTimeSeriesWriter(std::filesystem::path path, std::size_t flush_every_rows,
                                          int significant_digits)
     : path_(std::move(path)),
       buf_(kBufferBytes),
       flush_every_(std::max<std::size_t>(1, flush_every_rows)),
-      digits_(std::clamp(significant_digits, 3, 17)) {}
+      digits_(std::clamp(significant_digits, 3, 17)),
+      fields_(pick_fields_writer(digits_)) {}
 
 CsvTimeSeriesWriter::~CsvTimeSeriesWriter() {
   if (file_ != nullptr) {
@@ -110,10 +111,8 @@ void CsvTimeSeriesWriter::row(std::span<const double> values, std::string_view p
     p += phase.size();
   }
   if (values.size() > 1) {
-    const auto rest = values.subspan(1);
-    p = digits_ <= detail::kMaxFastDigits
-            ? kFieldWriters[static_cast<std::size_t>(digits_ - 3)](p, rest)
-            : write_fields_any(p, rest, digits_);
+    p = fields_ != nullptr ? fields_(p, values.data() + 1, values.size() - 1)
+                           : fields_any(p, values.data() + 1, values.size() - 1, digits_);
   }
   *p++ = '\n';
   used_ = static_cast<std::size_t>(p - buf_.data());

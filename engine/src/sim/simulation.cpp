@@ -350,6 +350,7 @@ struct Simulation::Impl {
 
   // ------------------------------------------------------------------ record
   void record_row() {
+    if (!csv && !opt.extra_sink) return;  // nothing records the row
     const Eigen::Matrix3d r_wb = state.quat_world_from_body.toRotationMatrix();
     const Eigen::Vector3d g(0.0, 0.0, -rigid.params().gravity_m_s2);
     const Eigen::Vector3d acc_body = r_wb.transpose() * acc_world;

@@ -10,6 +10,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "evtol/record/number_format.hpp"
 
@@ -173,5 +174,42 @@ TEST(NumberFormat, ExactTimesAreToCharsShortest) {
     char want[64];
     char* end = std::to_chars(want, want + sizeof want, x).ptr;
     ASSERT_EQ(ours(x, 17), std::string(want, end));
+  }
+}
+
+// The AVX2 row writer (where the CPU has AVX2) gives the scalar writer's text, byte for byte, on
+// rows mixing every layout: zeros, signs, fixed and scientific, values that round up to the next
+// power of ten, subnormal, huge and non-finite values, and lengths that are not multiples of four.
+TEST(NumberFormatRows, Avx2WriterMatchesTheScalarOne) {
+  using namespace evtol::record::detail;
+  // Skipped only on CPUs without AVX2, where the writer is not used either.
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("bmi2")) {
+    GTEST_SKIP() << "this CPU has no AVX2";
+  }
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> mant(1.0, 10.0);
+  std::uniform_int_distribution<int> expo(-20, 20), kind(0, 15), len(1, 70);
+  const double specials[] = {0.0, -0.0, 1e-310, -4.9e-324, 1e305, -1.7e308,
+                             std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity(),
+                             std::numeric_limits<double>::quiet_NaN(), 9.9999999996, 0.00099999999996,
+                             99999.99999, 1e-5, 1.0, 100.0, 123456789.0};
+  std::vector<double> row;
+  std::vector<char> a(70 * 64), b(70 * 64);
+  for (int digits = 3; digits <= 9; ++digits) {
+    const FieldsWriter fast = avx2_fields_writer(digits);
+    ASSERT_NE(fast, nullptr);
+    ASSERT_NE(scalar_fields_writer(digits), nullptr);
+    for (int r = 0; r < 4000; ++r) {
+      row.resize(static_cast<std::size_t>(len(rng)));
+      for (double& x : row) {
+        const int k = kind(rng);
+        x = k == 0 ? specials[static_cast<std::size_t>(expo(rng) + 20) % std::size(specials)]
+                   : (k % 2 ? -1.0 : 1.0) * mant(rng) * std::pow(10.0, expo(rng));
+      }
+      char* ea = fast(a.data(), row.data(), row.size());
+      char* eb = scalar_fields_writer(digits)(b.data(), row.data(), row.size());
+      ASSERT_EQ(std::string(a.data(), ea), std::string(b.data(), eb)) << "digits " << digits;
+    }
   }
 }

@@ -61,6 +61,8 @@ class CsvTimeSeriesWriter final : public TimeSeriesSink {
   std::vector<char> buf_;
   std::size_t used_ = 0, rows_ = 0, since_flush_ = 0, flush_every_;
   int digits_;
+  /// ",v,v,..." writer for digits_ (AVX2 batches, the inlined scalar path, or nullptr: general).
+  char* (*fields_)(char*, const double*, std::size_t) = nullptr;
 };
 
 /// Keeps the series in memory, column-major (for tuning and for metric plugins).

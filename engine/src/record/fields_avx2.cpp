@@ -1,0 +1,303 @@
+// AVX2 batch formatting of time-series rows (detail::avx2_fields_writer, significant.hpp): four
+// numbers per batch through the exponent lookup, the scaling by the correctly rounded 10^k, the
+// round-half-up and the digit split, with the same operations in the same order as the scalar
+// path so the text is identical (tests/unit/record compares them); the printf layout stays per
+// number (detail::layout). Compiled for AVX2 function by function (target attribute), chosen at
+// run time, so the engine still runs on any x86-64.
+#include "significant.hpp"
+
+#if defined(__x86_64__) && defined(__GNUC__) && defined(EVTOL_RECORD_SSE2)
+#include <immintrin.h>
+
+#define EVTOL_AVX2 __attribute__((target("avx2,bmi,bmi2,lzcnt,popcnt")))
+
+#include <array>
+#include <bit>
+#include <cstring>
+
+namespace evtol::record::detail {
+namespace {
+
+EVTOL_AVX2 inline __m256i set64(std::int64_t x) { return _mm256_set1_epi64x(x); }
+
+/// Field layouts as one byte shuffle of a number's 16-byte block [9 ASCII digits, '0' x4,
+/// exponent sign, exponent tens, exponent ones] and an OR of constant bytes: the whole field
+/// ",[-]text" is built in one register and stored at once (at most 16 bytes; the next field
+/// overwrites what lies past its length). Generated once from the printf %g rules:
+/// fixed for e in [0, 8] (integer digits k = e + 1, '.', the rest), fixed for e in [-4, -1]
+/// ("0." and -e - 1 zeros, then the digits), scientific with n significant digits
+/// (d[.d..]e±XX, two-digit exponents), and zero.
+struct FieldLayout {
+  __m128i shuffle;  ///< source byte per output byte, 0x80: none
+  __m128i constant;  ///< bytes ORed in (',', '-', '.', '0', 'e')
+};
+constexpr int kLayoutFixed = 0;     // + 2 e + neg, e in [0, 8]
+constexpr int kLayoutSmall = 18;    // + 2 (-e - 1) + neg, e in [-4, -1]
+constexpr int kLayoutSci = 26;      // + 2 (n - 1) + neg, n in [1, 9]
+constexpr int kLayoutZero = 44;
+constexpr int kLayoutCount = 45;
+constexpr int kSrcExpSign = 13, kSrcExpTens = 14, kSrcExpOnes = 15;
+
+struct FieldLayouts {
+  alignas(16) std::array<FieldLayout, kLayoutCount> at{};
+  FieldLayouts() {
+    for (int id = 0; id < kLayoutCount; ++id) {
+      alignas(16) unsigned char shuf[16], cons[16];
+      std::memset(shuf, 0x80, 16);
+      std::memset(cons, 0, 16);
+      int o = 0;
+      auto constant = [&](char c) { cons[o++] = static_cast<unsigned char>(c); };
+      auto source = [&](int src) { shuf[o++] = static_cast<unsigned char>(src); };
+      constant(',');
+      if (id == kLayoutZero) {
+        constant('0');
+      } else {
+        if (id % 2) constant('-');
+        if (id < kLayoutSmall) {  // fixed, e >= 0
+          const int k = (id - kLayoutFixed) / 2 + 1;
+          for (int i = 0; i < k; ++i) source(i);
+          constant('.');
+          for (int i = k; i < 9; ++i) source(i);
+        } else if (id < kLayoutSci) {  // fixed, e < 0
+          const int zeros = (id - kLayoutSmall) / 2;  // -e - 1
+          constant('0');
+          constant('.');
+          for (int i = 0; i < zeros; ++i) constant('0');
+          for (int i = 0; i < 9; ++i) source(i);
+        } else {  // scientific
+          const int n = (id - kLayoutSci) / 2 + 1;
+          source(0);
+          if (n > 1) {
+            constant('.');
+            for (int i = 1; i < n; ++i) source(i);
+          }
+          constant('e');
+          source(kSrcExpSign);
+          source(kSrcExpTens);
+          source(kSrcExpOnes);
+        }
+      }
+      std::memcpy(&at[static_cast<std::size_t>(id)].shuffle, shuf, 16);
+      std::memcpy(&at[static_cast<std::size_t>(id)].constant, cons, 16);
+    }
+  }
+};
+const FieldLayouts kFieldLayouts;
+
+/// Length and layout id of a field by exponent class (e + 4 for the fixed notation, 13 for the
+/// scientific one, 14 for zero): len = 1 (',') + neg + (n > t ? n + b : c), id = id + neg + id_per_digit (n - 1).
+struct LengthRule {
+  int t, b, c, id, id_per_digit;
+};
+template <int D>
+struct LengthRules {
+  std::array<LengthRule, 15> at{};
+  constexpr LengthRules() {
+    at[14] = {99, 0, 1, kLayoutZero, 0};  // +-0: ",0"
+    for (int cls = 0; cls < 14; ++cls) {
+      const int e = cls - 4;
+      if (cls < 13 && e < D && e >= 0) {
+        at[static_cast<std::size_t>(cls)] = {e + 1, 1, e + 1, kLayoutFixed + 2 * e, 0};
+      } else if (cls < 13 && e < 0) {
+        at[static_cast<std::size_t>(cls)] = {0, 1 - e, 0, kLayoutSmall + 2 * (-e - 1), 0};
+      } else {  // scientific: d[.ddd] and "e±XX"
+        at[static_cast<std::size_t>(cls)] = {1, 5, 5, kLayoutSci, 2};
+      }
+    }
+  }
+};
+template <int D>
+constexpr LengthRules<D> kLengthRules{};
+
+/// 10^k for the four int32 k - kMinPow10 in idx (the masked form: GCC 12's plain gather reads an
+/// undefined source and warns, -Wmaybe-uninitialized).
+EVTOL_AVX2 inline __m256d gather_pow10(__m128i idx) {
+  // Four scalar loads: cheaper than vgatherdpd on the AMD cores this runs on (Zen 4).
+  const double* t = kPow10Tables.pow10.data();
+  const __m128d lo = _mm_loadh_pd(_mm_load_sd(t + _mm_cvtsi128_si32(idx)), t + _mm_extract_epi32(idx, 1));
+  const __m128d hi = _mm_loadh_pd(_mm_load_sd(t + _mm_extract_epi32(idx, 2)), t + _mm_extract_epi32(idx, 3));
+  return _mm256_insertf128_pd(_mm256_castpd128_pd256(lo), hi, 1);
+}
+
+/// floor(a 10^(D-1-e) + 0.5) as int64 lanes (exact: the result is below 2^52).
+template <int D>
+EVTOL_AVX2 inline __m256i rounded_mantissa(__m256d a, __m128i e) {
+  const __m256d scale = gather_pow10(_mm_sub_epi32(_mm_set1_epi32(D - 1 - kMinPow10), e));
+  const __m256d r = _mm256_floor_pd(_mm256_add_pd(_mm256_mul_pd(a, scale), _mm256_set1_pd(0.5)));
+  const __m256d two52 = _mm256_set1_pd(0x1p52);
+  return _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(r, two52)), _mm256_castpd_si256(two52));
+}
+
+/// The 8 digits (bytes 0..7, then 8 zero bytes) of the numbers in the low qword of each 128-bit
+/// lane of w_two (4abcd | 4efgh << 16), one number per lane, as in sse2_digits8.
+EVTOL_AVX2 inline __m256i digit_lanes(__m256i w_two) {
+  const __m256i spread = _mm256_setr_epi8(0, 1, 0, 1, 0, 1, 0, 1, 2, 3, 2, 3, 2, 3, 2, 3,  //
+                                          0, 1, 0, 1, 0, 1, 0, 1, 2, 3, 2, 3, 2, 3, 2, 3);
+  const __m256i x = _mm256_shuffle_epi8(w_two, spread);
+  const __m256i div = _mm256_setr_epi16(8389, 5243, 13108, -32768, 8389, 5243, 13108, -32768,  //
+                                        8389, 5243, 13108, -32768, 8389, 5243, 13108, -32768);
+  const __m256i shift = _mm256_setr_epi16(128, 2048, 8192, -32768, 128, 2048, 8192, -32768,  //
+                                          128, 2048, 8192, -32768, 128, 2048, 8192, -32768);
+  const __m256i q = _mm256_mulhi_epu16(_mm256_mulhi_epu16(x, div), shift);
+  const __m256i tens = _mm256_slli_epi64(_mm256_mullo_epi16(q, _mm256_set1_epi16(10)), 16);
+  return _mm256_packus_epi16(_mm256_sub_epi16(q, tens), _mm256_setzero_si256());
+}
+
+template <int D>
+EVTOL_AVX2 inline char* one_scalar(char* p, double x) {
+  char* q = write_significant_fast<D>(p, x);
+  return q != nullptr ? q : write_significant(p, x, D);
+}
+
+template <int D>
+EVTOL_AVX2 char* fields_avx2(char* p, const double* v, std::size_t count) {
+  static_assert(D >= 3 && D <= 9);
+  alignas(32) unsigned char blocks[64];
+  alignas(16) std::int32_t clsbuf[4], negbuf[4];
+  const __m256i pick = _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6);  // low dwords of 4 lanes
+  std::size_t i = 0;
+  for (; i + 4 <= count; i += 4) {
+    const __m256i bits = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v + i));
+    const __m256i biased = _mm256_and_si256(_mm256_srli_epi64(bits, 52), set64(0x7FF));
+    // The fast range of write_significant_fast (124 <= biased <= 2024); zeros, tiny, huge, nan
+    // and inf lanes take the scalar path, their arithmetic here runs on 1.0.
+    const __m256i good = _mm256_and_si256(_mm256_cmpgt_epi64(biased, set64(123)),
+                                          _mm256_cmpgt_epi64(set64(2025), biased));
+    const __m256d a = _mm256_blendv_pd(
+        _mm256_set1_pd(1.0), _mm256_castsi256_pd(_mm256_and_si256(bits, set64(0x7FFFFFFFFFFFFFFF))),
+        _mm256_castsi256_pd(good));
+    const __m256i be = _mm256_blendv_epi8(set64(1023), biased, good);
+    // e0 = floor(b log10 2) = 315653 b >> 20 (|315653 b| < 2^31: the low dword holds it).
+    const __m256i prod = _mm256_mul_epi32(_mm256_sub_epi64(be, set64(1023)), set64(315653));
+    const __m128i e0 =
+        _mm_srai_epi32(_mm256_castsi256_si128(_mm256_permutevar8x32_epi32(prod, pick)), 20);
+    const __m256d next = gather_pow10(_mm_add_epi32(e0, _mm_set1_epi32(1 - kMinPow10)));
+    const __m256i ge = _mm256_castpd_si256(_mm256_cmp_pd(a, next, _CMP_GE_OQ));
+    __m128i e = _mm_sub_epi32(e0, _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(ge, pick)));
+    __m256i m = rounded_mantissa<D>(a, e);
+    const __m256i over = _mm256_cmpgt_epi64(m, set64(static_cast<std::int64_t>(kPow10U64[D]) - 1));
+    if (!_mm256_testz_si256(over, over)) [[unlikely]] {  // rounded up to the next power of ten
+      e = _mm_sub_epi32(e, _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(over, pick)));
+      m = rounded_mantissa<D>(a, e);
+    }
+    // Layout class per number (int32 lanes): e + 4 for the fixed notation (-4 <= e < D), 13 for
+    // the scientific one, 14 for zero; the sign (0 for zero); and whether any number needs the
+    // scalar path (outside the fast range, or a three-digit exponent).
+    const __m128i zero32 = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(
+        _mm256_cmpeq_epi64(_mm256_slli_epi64(bits, 1), _mm256_setzero_si256()), pick));
+    const __m128i good32 = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(good, pick));
+    const __m128i e4 = _mm_add_epi32(e, _mm_set1_epi32(4));
+    const __m128i fixed = _mm_and_si128(_mm_cmpgt_epi32(e4, _mm_set1_epi32(-1)),
+                                        _mm_cmpgt_epi32(_mm_set1_epi32(D + 4), e4));
+    const __m128i cls = _mm_blendv_epi8(_mm_blendv_epi8(_mm_set1_epi32(13), e4, fixed),
+                                        _mm_set1_epi32(14), zero32);
+    const __m128i big_exp = _mm_cmpgt_epi32(_mm_abs_epi32(e), _mm_set1_epi32(99));
+    const __m128i special = _mm_andnot_si128(
+        zero32, _mm_or_si128(_mm_andnot_si128(good32, _mm_set1_epi32(-1)), big_exp));
+    const __m128i neg32 = _mm_andnot_si128(
+        zero32,
+        _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(_mm256_srli_epi64(bits, 63), pick)));
+    if (_mm_movemask_epi8(special) != 0) [[unlikely]] {
+      for (std::size_t j = 0; j < 4; ++j) {
+        *p++ = ',';
+        p = one_scalar<D>(p, v[i + j]);
+      }
+      continue;
+    }
+    // Digits: D = 9 splits off the first digit (m / 10^8 by 2^57 / 10^8 rounded up), D <= 8
+    // left-aligns m in 8 digits; then 4 + 4 digits (rest / 10^4 by 2^45 / 10^4 rounded up).
+    __m256i rest, first = _mm256_setzero_si256();
+    if constexpr (D == 9) {
+      first = _mm256_srli_epi64(_mm256_mul_epu32(m, set64(1441151881)), 57);
+      rest = _mm256_sub_epi64(m, _mm256_mul_epu32(first, set64(100000000)));
+    } else {
+      rest = _mm256_mul_epu32(m, set64(static_cast<std::int64_t>(kPow10U64[8 - D])));
+    }
+    const __m256i abcd = _mm256_srli_epi64(_mm256_mul_epu32(rest, set64(3518437209)), 45);
+    const __m256i efgh = _mm256_sub_epi64(rest, _mm256_mul_epu32(abcd, set64(10000)));
+    const __m256i w = _mm256_slli_epi64(_mm256_or_si256(abcd, _mm256_slli_epi64(efgh, 16)), 2);
+    __m256i b01 = digit_lanes(_mm256_permute4x64_epi64(w, 0x50));  // numbers 0, 1
+    __m256i b23 = digit_lanes(_mm256_permute4x64_epi64(w, 0xFA));  // numbers 2, 3
+    if constexpr (D == 9) {
+      const __m256i lane_first = _mm256_setr_epi64x(0xFF, 0, 0xFF, 0);
+      b01 = _mm256_or_si256(_mm256_slli_si256(b01, 1),
+                            _mm256_and_si256(_mm256_permute4x64_epi64(first, 0x50), lane_first));
+      b23 = _mm256_or_si256(_mm256_slli_si256(b23, 1),
+                            _mm256_and_si256(_mm256_permute4x64_epi64(first, 0xFA), lane_first));
+    }
+    const auto zeros01 = static_cast<std::uint32_t>(
+        _mm256_movemask_epi8(_mm256_cmpeq_epi8(b01, _mm256_setzero_si256())));
+    const auto zeros23 = static_cast<std::uint32_t>(
+        _mm256_movemask_epi8(_mm256_cmpeq_epi8(b23, _mm256_setzero_si256())));
+    // Exponent characters at bytes 13..15 of each block: sign, tens, ones of |e| (< 100 here).
+    const __m128i ae = _mm_abs_epi32(e);
+    const __m128i tens = _mm_srli_epi32(_mm_mullo_epi32(ae, _mm_set1_epi32(205)), 11);  // ae / 10
+    const __m128i ones = _mm_sub_epi32(ae, _mm_mullo_epi32(tens, _mm_set1_epi32(10)));
+    const __m128i esign = _mm_blendv_epi8(_mm_set1_epi32('+'), _mm_set1_epi32('-'),
+                                          _mm_cmpgt_epi32(_mm_setzero_si128(), e));
+    const __m128i echars = _mm_or_si128(
+        _mm_slli_epi32(esign, 8),
+        _mm_or_si128(_mm_slli_epi32(_mm_add_epi32(tens, _mm_set1_epi32('0')), 16),
+                     _mm_slli_epi32(_mm_add_epi32(ones, _mm_set1_epi32('0')), 24)));
+    const __m256i ech = _mm256_castsi128_si256(echars);
+    const __m256i ascii0 = _mm256_set1_epi8('0');
+    const __m256i a01 = _mm256_blend_epi32(
+        _mm256_add_epi8(b01, ascii0),
+        _mm256_permutevar8x32_epi32(ech, _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1)), 0x88);
+    const __m256i a23 = _mm256_blend_epi32(
+        _mm256_add_epi8(b23, ascii0),
+        _mm256_permutevar8x32_epi32(ech, _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3)), 0x88);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(blocks), a01);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(blocks + 32), a23);
+    _mm_store_si128(reinterpret_cast<__m128i*>(clsbuf), cls);
+    _mm_store_si128(reinterpret_cast<__m128i*>(negbuf), neg32);
+    const std::uint64_t zeros = zeros01 | (static_cast<std::uint64_t>(zeros23) << 32);
+    // Per number: the layout class from e (fixed for -4 <= e < D, else scientific), then
+    // length = sign/comma + (n > T ? n + B : C) and the layout id, from a small table.
+    for (int j = 0; j < 4; ++j) {
+      const int neg = negbuf[j];
+      const auto nonzero = static_cast<unsigned>(~(zeros >> (16 * j)) & 0xFFFFu);
+      const int n = 32 - std::countl_zero(nonzero);  // digits up to the last non-zero one
+      const LengthRule& r = kLengthRules<D>.at[static_cast<std::size_t>(clsbuf[j])];
+      const int id = r.id + neg + r.id_per_digit * (n - 1);
+      const int len = 1 + neg + (n > r.t ? n + r.b : r.c);
+      const FieldLayout& f = kFieldLayouts.at[static_cast<std::size_t>(id)];
+      const __m128i blk = _mm_load_si128(reinterpret_cast<const __m128i*>(blocks + 16 * j));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(p),
+                       _mm_or_si128(_mm_shuffle_epi8(blk, f.shuffle), f.constant));
+      p += len;
+    }
+  }
+  for (; i < count; ++i) {
+    *p++ = ',';
+    p = one_scalar<D>(p, v[i]);
+  }
+  return p;
+}
+
+}  // namespace
+
+FieldsWriter avx2_fields_writer(int digits) {
+  static const bool available = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi2");
+  if (!available) return nullptr;
+  switch (digits) {
+    case 3: return &fields_avx2<3>;
+    case 4: return &fields_avx2<4>;
+    case 5: return &fields_avx2<5>;
+    case 6: return &fields_avx2<6>;
+    case 7: return &fields_avx2<7>;
+    case 8: return &fields_avx2<8>;
+    case 9: return &fields_avx2<9>;
+    default: return nullptr;
+  }
+}
+
+}  // namespace evtol::record::detail
+
+#else
+
+namespace evtol::record::detail {
+FieldsWriter avx2_fields_writer(int /*digits*/) { return nullptr; }
+}  // namespace evtol::record::detail
+
+#endif
