@@ -115,34 +115,6 @@ RotorWrench::RotorWrench(std::span<const RotorSpec> rotors, const Eigen::Vector3
   }
 }
 
-Wrench RotorWrench::operator()(const Eigen::Vector3d& omega_body_rad_s,
-                               std::span<const double> thrust_N, std::span<const double> torque_N_m,
-                               std::span<const double> omega_rad_s,
-                               std::span<const double> omega_dot_rad_s2) const {
-  double fx = 0, fy = 0, fz = 0, mx = 0, my = 0, mz = 0, hx = 0, hy = 0, hz = 0;
-  for (std::size_t i = 0; i < ax_.size(); ++i) {
-    const double t = thrust_N[i];
-    // Reaction of the aerodynamic torque and of the rotor's angular acceleration on the motor
-    // (Newton's third law): −σ (Q + I dω/dt) a.
-    const double react = sigma_[i] * torque_N_m[i] + sigma_inertia_[i] * omega_dot_rad_s2[i];
-    const double h = sigma_inertia_[i] * omega_rad_s[i];  // rotor angular momentum along a
-    fx += t * ax_[i];
-    fy += t * ay_[i];
-    fz += t * az_[i];
-    mx += t * cx_[i] - react * ax_[i];
-    my += t * cy_[i] - react * ay_[i];
-    mz += t * cz_[i] - react * az_[i];
-    hx += h * ax_[i];
-    hy += h * ay_[i];
-    hz += h * az_[i];
-  }
-  Wrench w;
-  w.force_body_N = {fx, fy, fz};
-  // Gyroscopic torque −Ω × Σ σ I ω a (d/dt of the rotor momentum in the rotating body frame).
-  w.moment_body_N_m = Eigen::Vector3d(mx, my, mz) - omega_body_rad_s.cross(Eigen::Vector3d(hx, hy, hz));
-  return w;
-}
-
 Eigen::Vector3d RotorWrench::force_body_N(std::span<const double> thrust_N) const {
   double fx = 0, fy = 0, fz = 0;
   for (std::size_t i = 0; i < ax_.size(); ++i) {

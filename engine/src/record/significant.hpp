@@ -289,5 +289,8 @@ FieldsWriter scalar_fields_writer(int digits);
 /// scaling, rounding and digits; the layout per number), for 3 <= digits <= 9 on CPUs with AVX2
 /// (checked once at run time, fields_avx2.cpp); nullptr otherwise.
 FieldsWriter avx2_fields_writer(int digits);
+/// The same with eight numbers a batch on CPUs with AVX-512 F/BW/DQ/VL/CD/VBMI/VBMI2 (Ice Lake,
+/// Zen 4 and later); nullptr otherwise.
+FieldsWriter avx512_fields_writer(int digits);
 
 }  // namespace evtol::record::detail

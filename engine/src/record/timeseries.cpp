@@ -53,9 +53,10 @@ constexpr std::array<detail::FieldsWriter, sizeof...(I)> scalar_writers(
 constexpr auto kScalarWriters =
     scalar_writers(std::make_integer_sequence<int, detail::kMaxFastDigits - 2>{});
 
-/// The fastest writer of the digit count: AVX2 batches where the CPU has them (3..9 digits),
+/// The fastest writer of the digit count: AVX-512 or AVX2 batches where the CPU has them (3..9 digits),
 /// else the inlined scalar path (3..12), else nullptr (fields_any).
 detail::FieldsWriter pick_fields_writer(int digits) {
+  if (auto* f = detail::avx512_fields_writer(digits)) return f;
   if (auto* f = detail::avx2_fields_writer(digits)) return f;
   return detail::scalar_fields_writer(digits);
 }
@@ -101,7 +102,8 @@ void CsvTimeSeriesWriter::begin(std::span<const std::string> columns) {
 }
 
 void CsvTimeSeriesWriter::row(std::span<const double> values, std::string_view phase) {
-  const std::size_t need = (values.size() + 1) * kMaxFieldChars + phase.size() + 8;
+  // + 64: the SIMD writers store whole 64-byte blocks past the last field.
+  const std::size_t need = (values.size() + 1) * kMaxFieldChars + phase.size() + 8 + 64;
   if (used_ + need > buf_.size()) flush_buffer();
   char* p = buf_.data() + used_;
   if (!values.empty()) {

@@ -188,14 +188,15 @@ TEST(NumberFormatRows, Avx2WriterMatchesTheScalarOne) {
   }
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> mant(1.0, 10.0);
-  std::uniform_int_distribution<int> expo(-20, 20), kind(0, 15), len(1, 70);
+  std::uniform_int_distribution<int> expo(-46, 30), kind(0, 15), len(1, 70);
   const double specials[] = {0.0, -0.0, 1e-310, -4.9e-324, 1e305, -1.7e308,
                              std::numeric_limits<double>::infinity(),
                              -std::numeric_limits<double>::infinity(),
                              std::numeric_limits<double>::quiet_NaN(), 9.9999999996, 0.00099999999996,
                              99999.99999, 1e-5, 1.0, 100.0, 123456789.0};
   std::vector<double> row;
-  std::vector<char> a(70 * 64), b(70 * 64);
+  std::vector<char> a(70 * 64), b(70 * 64), c(70 * 64 + 64);
+  long avx512_rows = 0;
   for (int digits = 3; digits <= 9; ++digits) {
     const FieldsWriter fast = avx2_fields_writer(digits);
     ASSERT_NE(fast, nullptr);
@@ -204,12 +205,21 @@ TEST(NumberFormatRows, Avx2WriterMatchesTheScalarOne) {
       row.resize(static_cast<std::size_t>(len(rng)));
       for (double& x : row) {
         const int k = kind(rng);
-        x = k == 0 ? specials[static_cast<std::size_t>(expo(rng) + 20) % std::size(specials)]
+        x = k == 0 ? specials[static_cast<std::size_t>(expo(rng) + 46) % std::size(specials)]
                    : (k % 2 ? -1.0 : 1.0) * mant(rng) * std::pow(10.0, expo(rng));
       }
       char* ea = fast(a.data(), row.data(), row.size());
       char* eb = scalar_fields_writer(digits)(b.data(), row.data(), row.size());
       ASSERT_EQ(std::string(a.data(), ea), std::string(b.data(), eb)) << "digits " << digits;
+      if (const FieldsWriter wide = avx512_fields_writer(digits)) {
+        ++avx512_rows;
+        char* ec = wide(c.data(), row.data(), row.size());
+        ASSERT_EQ(std::string(c.data(), ec), std::string(b.data(), eb)) << "AVX-512, digits " << digits;
+      }
     }
+  }
+  // Where the CPU has it, the AVX-512 writer was compared on every row.
+  if (__builtin_cpu_supports("avx512vbmi2")) {
+    EXPECT_EQ(avx512_rows, 7 * 4000);
   }
 }

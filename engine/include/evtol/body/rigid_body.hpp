@@ -66,10 +66,61 @@ class RigidBody {
  private:
   RigidBodyParams params_;
   Eigen::Matrix3d inertia_inv_;
+  double inv_mass_per_kg_;
 };
 
 /// s + h * d (quaternion not normalised: RK4 stages use it unnormalised, the step normalises).
 RigidBodyState add_scaled(const RigidBodyState& s, const RigidBodyDerivative& d, double h);
+
+// ---- inline: the RK4 stages call these four times a step (kept in registers across calls)
+
+inline Eigen::Vector3d RigidBody::acc_world_m_s2(const RigidBodyState& s,
+                                                 const Eigen::Vector3d& force_body_N) const {
+  // Stage quaternions are not unit; rotate with the normalised one without forming it or R:
+  // R(q/|q|) v = v + (2/|q|^2) (w c + u × c), c = u × v, q = (w, u) (Rodrigues' formula in
+  // quaternion form, Diebel 2006 eq. 125 divided by |q|^2).
+  const Eigen::Quaterniond& q = s.quat_world_from_body;
+  const Eigen::Vector3d u = q.vec();
+  const Eigen::Vector3d c = u.cross(force_body_N);
+  const Eigen::Vector3d force_world =
+      force_body_N + (2.0 / q.squaredNorm()) * (q.w() * c + u.cross(c));
+  // Newton: m dv/dt = R F_b + m g (Goldstein §5.5).
+  // (times the stored 1/m: a division here sat on the RK4 stages' dependency chain)
+  Eigen::Vector3d acc = force_world * inv_mass_per_kg_;
+  acc.z() -= params_.gravity_m_s2;
+  return acc;
+}
+
+inline RigidBodyDerivative RigidBody::derivative(const RigidBodyState& s, const Wrench& wrench,
+                                                 bool attitude_fixed) const {
+  RigidBodyDerivative d;
+  d.vel_world_m_s = s.vel_world_m_s;
+  d.acc_world_m_s2 = acc_world_m_s2(s, wrench.force_body_N);
+  if (attitude_fixed) return d;  // q and Ω prescribed (paper §5.1 fixed-pitch maneuvers)
+  const Eigen::Quaterniond& q = s.quat_world_from_body;
+  const Eigen::Vector3d& w = s.omega_body_rad_s;
+  // dq/dt = ½ q ⊗ (0, Ω) (Diebel 2006, eq. 149), Hamilton product expanded.
+  d.quat_dot_wxyz << -0.5 * (q.x() * w.x() + q.y() * w.y() + q.z() * w.z()),
+      0.5 * (q.w() * w.x() + q.y() * w.z() - q.z() * w.y()),
+      0.5 * (q.w() * w.y() + q.z() * w.x() - q.x() * w.z()),
+      0.5 * (q.w() * w.z() + q.x() * w.y() - q.y() * w.x());
+  // Euler: I dΩ/dt = M − Ω × (I Ω) (Goldstein eq. 5.39').
+  const Eigen::Vector3d h_body = params_.inertia_body_kg_m2 * w;
+  d.omega_dot_body_rad_s2 = inertia_inv_ * (wrench.moment_body_N_m - w.cross(h_body));
+  return d;
+}
+
+inline RigidBodyState add_scaled(const RigidBodyState& s, const RigidBodyDerivative& d, double h) {
+  RigidBodyState o;
+  o.pos_world_m = s.pos_world_m + h * d.vel_world_m_s;
+  o.vel_world_m_s = s.vel_world_m_s + h * d.acc_world_m_s2;
+  o.quat_world_from_body.coeffs() << s.quat_world_from_body.x() + h * d.quat_dot_wxyz[1],
+      s.quat_world_from_body.y() + h * d.quat_dot_wxyz[2],
+      s.quat_world_from_body.z() + h * d.quat_dot_wxyz[3],
+      s.quat_world_from_body.w() + h * d.quat_dot_wxyz[0];
+  o.omega_body_rad_s = s.omega_body_rad_s + h * d.omega_dot_body_rad_s2;
+  return o;
+}
 
 /// One classic 4th-order Runge–Kutta step (Hairer, Nørsett & Wanner, Solving ODE I, Table 1.2)
 /// of length dt; `wrench_at(h, state)` returns the loads at time t + h for the stage state.

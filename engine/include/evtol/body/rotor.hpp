@@ -3,6 +3,7 @@
 // motor lag dω/dt = (ω_cmd − ω)/τ with the command clamped to [ω_min, ω_max].
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstring>
 #include <span>
 #include <vector>
 
@@ -88,5 +89,64 @@ class RotorWrench {
   std::vector<double> cx_, cy_, cz_;  // r_i × a_i
   std::vector<double> sigma_, sigma_inertia_;  // σ_i, σ_i I_i
 };
+
+// inline: called in every RK4 stage (its result stays in registers for the rigid body)
+inline Wrench RotorWrench::operator()(const Eigen::Vector3d& omega_body_rad_s,
+                                      std::span<const double> thrust_N,
+                                      std::span<const double> torque_N_m,
+                                      std::span<const double> omega_rad_s,
+                                      std::span<const double> omega_dot_rad_s2) const {
+  // Rotors in pairs, two lanes per sum (GCC/Clang vector extension): halves the chain of
+  // dependent additions that bounded this loop's latency inside every RK4 stage.
+  using V2 = double __attribute__((vector_size(16)));
+  auto load2 = [](const double* p) {
+    V2 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  };
+  const std::size_t n = ax_.size(), pairs = n / 2;
+  V2 f0{}, f1{}, f2{}, m0{}, m1{}, m2{}, h0{}, h1{}, h2{};
+  for (std::size_t k = 0; k < pairs; ++k) {
+    const std::size_t i = 2 * k;
+    const V2 t = load2(&thrust_N[i]), ax = load2(&ax_[i]), ay = load2(&ay_[i]), az = load2(&az_[i]);
+    // Reaction of the aerodynamic torque and of the rotor's angular acceleration on the motor
+    // (Newton's third law): −σ (Q + I dω/dt) a; rotor angular momentum σ I ω along a.
+    const V2 react = load2(&sigma_[i]) * load2(&torque_N_m[i]) +
+                     load2(&sigma_inertia_[i]) * load2(&omega_dot_rad_s2[i]);
+    const V2 h = load2(&sigma_inertia_[i]) * load2(&omega_rad_s[i]);
+    f0 += t * ax;
+    f1 += t * ay;
+    f2 += t * az;
+    m0 += t * load2(&cx_[i]) - react * ax;
+    m1 += t * load2(&cy_[i]) - react * ay;
+    m2 += t * load2(&cz_[i]) - react * az;
+    h0 += h * ax;
+    h1 += h * ay;
+    h2 += h * az;
+  }
+  double fx = f0[0] + f0[1], fy = f1[0] + f1[1], fz = f2[0] + f2[1];
+  double mx = m0[0] + m0[1], my = m1[0] + m1[1], mz = m2[0] + m2[1];
+  double hx = h0[0] + h0[1], hy = h1[0] + h1[1], hz = h2[0] + h2[1];
+  if (n % 2 != 0) {  // the odd last rotor
+    const std::size_t i = n - 1;
+    const double t = thrust_N[i];
+    const double react = sigma_[i] * torque_N_m[i] + sigma_inertia_[i] * omega_dot_rad_s2[i];
+    const double h = sigma_inertia_[i] * omega_rad_s[i];
+    fx += t * ax_[i];
+    fy += t * ay_[i];
+    fz += t * az_[i];
+    mx += t * cx_[i] - react * ax_[i];
+    my += t * cy_[i] - react * ay_[i];
+    mz += t * cz_[i] - react * az_[i];
+    hx += h * ax_[i];
+    hy += h * ay_[i];
+    hz += h * az_[i];
+  }
+  Wrench w;
+  w.force_body_N = {fx, fy, fz};
+  // Gyroscopic torque −Ω × Σ σ I ω a (d/dt of the rotor momentum in the rotating body frame).
+  w.moment_body_N_m = Eigen::Vector3d(mx, my, mz) - omega_body_rad_s.cross(Eigen::Vector3d(hx, hy, hz));
+  return w;
+}
 
 }  // namespace evtol::body

@@ -9,6 +9,12 @@
 #if defined(__x86_64__) && defined(__GNUC__) && defined(EVTOL_RECORD_SSE2)
 #include <immintrin.h>
 
+// GCC 12's AVX-512 intrinsics start from a self-initialised "undefined" vector and warn about it
+// where they are inlined (GCC PR 105593, fixed in GCC 13).
+#if !defined(__clang__) && __GNUC__ < 13
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #define EVTOL_AVX2 __attribute__((target("avx2,bmi,bmi2,lzcnt,popcnt")))
 
 #include <array>
@@ -275,7 +281,212 @@ EVTOL_AVX2 char* fields_avx2(char* p, const double* v, std::size_t count) {
   return p;
 }
 
+// ---------------------------------------------------------------- AVX-512 (8 numbers a batch)
+// The same arithmetic as fields_avx2 on eight lanes, with three changes that remove its per
+// number work: the powers of ten come from a 64-entry window of the table held in registers
+// (two-source permutes, no gather; values outside about 1e-40 .. 1e23 send their batch to the
+// scalar path), the lengths, layout ids and significant-digit counts are vector lanes too, and
+// the eight fields, each built in a 128-bit lane by the layout shuffle, are packed together by
+// one byte compression (VBMI2) and stored at once.
+
+#define EVTOL_AVX512                                                                        \
+  __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl,avx512cd,avx512vbmi,avx512vbmi2," \
+                        "bmi,bmi2,lzcnt,popcnt")))
+
+EVTOL_AVX512 inline __m512i set64x8(std::int64_t x) { return _mm512_set1_epi64(x); }
+
+/// w[j] for the 64-entry window held in t[0..8) (8 doubles each), j in [0, 64) per lane.
+EVTOL_AVX512 inline __m512d window64(const __m512d* t, __m512i j) {
+  const __m512d q0 = _mm512_permutex2var_pd(t[0], j, t[1]);
+  const __m512d q1 = _mm512_permutex2var_pd(t[2], j, t[3]);
+  const __m512d q2 = _mm512_permutex2var_pd(t[4], j, t[5]);
+  const __m512d q3 = _mm512_permutex2var_pd(t[6], j, t[7]);
+  const __mmask8 b4 = _mm512_test_epi64_mask(j, set64x8(16));
+  const __mmask8 b5 = _mm512_test_epi64_mask(j, set64x8(32));
+  return _mm512_mask_blend_pd(b5, _mm512_mask_blend_pd(b4, q0, q1), _mm512_mask_blend_pd(b4, q2, q3));
+}
+
+/// floor(a s + 0.5) as int64, with the product and the sum each rounded once (no fused
+/// multiply-add, which would round differently from the scalar path).
+EVTOL_AVX512 inline __m512i round_half_up(__m512d a, __m512d s) {
+  constexpr int kNear = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
+  const __m512d x = _mm512_add_round_pd(_mm512_mul_round_pd(a, s, kNear), _mm512_set1_pd(0.5), kNear);
+  return _mm512_cvttpd_epi64(x);
+}
+
+/// Digit bytes of four numbers (one per 128-bit lane: the 8 digits of rest, bytes 0..7) from
+/// w = 4abcd | 4efgh << 16 of lanes idx.
+EVTOL_AVX512 inline __m512i digit_lanes4(__m512i w, __m512i idx) {
+  const __m512i spread = _mm512_broadcast_i32x4(
+      _mm_setr_epi8(0, 1, 0, 1, 0, 1, 0, 1, 2, 3, 2, 3, 2, 3, 2, 3));
+  const __m512i x = _mm512_shuffle_epi8(_mm512_permutexvar_epi64(idx, w), spread);
+  const __m512i div = _mm512_broadcast_i32x4(_mm_setr_epi16(8389, 5243, 13108, -32768, 8389, 5243, 13108, -32768));
+  const __m512i shift = _mm512_broadcast_i32x4(_mm_setr_epi16(128, 2048, 8192, -32768, 128, 2048, 8192, -32768));
+  const __m512i q = _mm512_mulhi_epu16(_mm512_mulhi_epu16(x, div), shift);
+  const __m512i tens = _mm512_slli_epi64(_mm512_mullo_epi16(q, _mm512_set1_epi16(10)), 16);
+  return _mm512_packus_epi16(_mm512_sub_epi16(q, tens), _mm512_setzero_si512());
+}
+
+/// The fields of four numbers (lanes of `blocks`, layout ids id[0..4), lengths in `len_bytes`
+/// broadcast per lane), packed and stored at p; returns the end.
+EVTOL_AVX512 inline char* emit4(char* p, __m512i blocks, const std::int64_t* id, __m512i len_bytes) {
+  const auto* rows = reinterpret_cast<const char*>(kFieldLayouts.at.data());
+  static_assert(sizeof(FieldLayout) == 32);
+  const __m256i row0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(rows + 32 * id[0]));
+  const __m256i row1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(rows + 32 * id[1]));
+  const __m256i row2 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(rows + 32 * id[2]));
+  const __m256i row3 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(rows + 32 * id[3]));
+  const __m512i r01 = _mm512_inserti64x4(_mm512_castsi256_si512(row0), row1, 1);  // s0 c0 s1 c1
+  const __m512i r23 = _mm512_inserti64x4(_mm512_castsi256_si512(row2), row3, 1);  // s2 c2 s3 c3
+  const __m512i shuf = _mm512_permutex2var_epi64(r01, _mm512_setr_epi64(0, 1, 4, 5, 8, 9, 12, 13), r23);
+  const __m512i cons = _mm512_permutex2var_epi64(r01, _mm512_setr_epi64(2, 3, 6, 7, 10, 11, 14, 15), r23);
+  const __m512i fields = _mm512_or_si512(_mm512_shuffle_epi8(blocks, shuf), cons);
+  const __m512i in_lane = _mm512_broadcast_i32x4(
+      _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+  const __mmask64 keep = _mm512_cmplt_epu8_mask(in_lane, len_bytes);
+  _mm512_storeu_si512(p, _mm512_maskz_compress_epi8(keep, fields));
+  return p + _mm_popcnt_u64(keep);
+}
+
+template <int D>
+EVTOL_AVX512 char* fields_avx512(char* p, const double* v, std::size_t count) {
+  static_assert(D >= 3 && D <= 9);
+  // Window: w[j] = 10^(D - 24 + j), so 10^(D-1-e) at j = 23 - e, for e in [-40, 23].
+  __m512d pow10w[8];
+  for (int k = 0; k < 8; ++k) {
+    pow10w[k] = _mm512_loadu_pd(kPow10Tables.pow10.data() + (D - 24 - kMinPow10) + 8 * k);
+  }
+  alignas(64) std::int64_t ids[8];
+  std::size_t i = 0;
+  while (i < count) {
+    const std::size_t left = count - i;
+    const __mmask8 lanes = left >= 8 ? __mmask8{0xFF} : static_cast<__mmask8>((1u << left) - 1u);
+    const __m512i bits = _mm512_castpd_si512(_mm512_maskz_loadu_pd(lanes, v + i));
+    const __m512i two_x = _mm512_slli_epi64(bits, 1);
+    const __mmask8 zero = _mm512_testn_epi64_mask(two_x, two_x) & lanes;
+    const __m512i biased = _mm512_srli_epi64(two_x, 53);
+    const __m512i e0 =
+        _mm512_srai_epi64(_mm512_mul_epi32(_mm512_sub_epi64(biased, set64x8(1023)), set64x8(315653)), 20);
+    const __m512d a = _mm512_castsi512_pd(_mm512_srli_epi64(two_x, 1));
+    // e = e0 or e0 + 1: scale by 10^(D-1-e0) and take e0 + 1 where that rounds to D + 1 digits.
+    // Same result as the scalar path's comparison with 10^(e0+1) and its rounding-up check: a
+    // value at or above 10^(e0+1) scales to >= 10^D - 0.5 (both powers are correctly rounded),
+    // one below it reaches 10^D only by rounding up, and cannot do so twice (a < 2 10^(e0+1)).
+    const __m512i j0 = _mm512_sub_epi64(set64x8(23), e0);
+    const __mmask8 over = _mm512_cmpgt_epi64_mask(round_half_up(a, window64(pow10w, j0)),
+                                                  set64x8(static_cast<std::int64_t>(kPow10U64[D]) - 1));
+    const __m512i e = _mm512_mask_add_epi64(e0, over, e0, set64x8(1));
+    const __m512i m = round_half_up(a, window64(pow10w, _mm512_sub_epi64(set64x8(23), e)));
+    const __mmask8 in_window = _mm512_cmplt_epu64_mask(_mm512_sub_epi64(j0, set64x8(1)), set64x8(63));
+    if (((in_window | zero) & lanes) != lanes) [[unlikely]] {  // a value outside the windows
+      const std::size_t batch = left >= 8 ? 8 : left;
+      for (std::size_t j = 0; j < batch; ++j) {
+        *p++ = ',';
+        p = one_scalar<D>(p, v[i + j]);
+      }
+      i += batch;
+      continue;
+    }
+    // Digits (as fields_avx2), four numbers per register.
+    __m512i rest, first = _mm512_setzero_si512();
+    if constexpr (D == 9) {
+      first = _mm512_srli_epi64(_mm512_mul_epu32(m, set64x8(1441151881)), 57);
+      rest = _mm512_sub_epi64(m, _mm512_mul_epu32(first, set64x8(100000000)));
+    } else {
+      rest = _mm512_mul_epu32(m, set64x8(static_cast<std::int64_t>(kPow10U64[8 - D])));
+    }
+    const __m512i abcd = _mm512_srli_epi64(_mm512_mul_epu32(rest, set64x8(3518437209)), 45);
+    const __m512i efgh = _mm512_sub_epi64(rest, _mm512_mul_epu32(abcd, set64x8(10000)));
+    const __m512i w = _mm512_slli_epi64(_mm512_or_si512(abcd, _mm512_slli_epi64(efgh, 16)), 2);
+    const __m512i lo4 = _mm512_setr_epi64(0, 0, 1, 1, 2, 2, 3, 3);
+    const __m512i hi4 = _mm512_setr_epi64(4, 4, 5, 5, 6, 6, 7, 7);
+    __m512i bA = digit_lanes4(w, lo4), bB = digit_lanes4(w, hi4);
+    if constexpr (D == 9) {
+      bA = _mm512_or_si512(_mm512_bslli_epi128(bA, 1),
+                           _mm512_maskz_permutexvar_epi64(0x55, lo4, first));
+      bB = _mm512_or_si512(_mm512_bslli_epi128(bB, 1),
+                           _mm512_maskz_permutexvar_epi64(0x55, hi4, first));
+    }
+    // n per number: 1 + the last non-zero digit byte, from the 16 mask bits of its lane.
+    const __m512i both = _mm512_mask_blend_epi64(
+        0xF0, _mm512_set1_epi64(static_cast<long long>(_mm512_test_epi8_mask(bA, bA))),
+        _mm512_set1_epi64(static_cast<long long>(_mm512_test_epi8_mask(bB, bB))));
+    const __m512i chunk = _mm512_and_si512(
+        _mm512_srlv_epi64(both, _mm512_setr_epi64(0, 16, 32, 48, 0, 16, 32, 48)), set64x8(0xFFFF));
+    const __m512i n = _mm512_sub_epi64(set64x8(64), _mm512_lzcnt_epi64(chunk));
+    // Layout id and length per number, as lanes (the rules of LengthRules): scientific unless
+    // fixed (0 <= e < D) or small (-4 <= e < 0); then the sign; zero; absent lanes get length 0.
+    const __mmask8 neg_k = _mm512_movepi64_mask(bits) & ~zero;
+    const __m512i neg = _mm512_maskz_set1_epi64(neg_k, 1);
+    const __mmask8 fixed_pos = _mm512_cmplt_epu64_mask(e, set64x8(D));
+    const __mmask8 small = _mm512_cmplt_epu64_mask(_mm512_add_epi64(e, set64x8(4)), set64x8(4));
+    const __m512i k = _mm512_add_epi64(e, set64x8(1));  // integer digits when fixed
+    const __m512i n1 = _mm512_add_epi64(n, set64x8(1));
+    __m512i id = _mm512_add_epi64(_mm512_slli_epi64(n, 1), set64x8(kLayoutSci - 2));
+    __m512i len = _mm512_add_epi64(
+        _mm512_mask_blend_epi64(_mm512_cmpgt_epi64_mask(n, set64x8(1)), set64x8(1), n1), set64x8(5));
+    id = _mm512_mask_mov_epi64(id, fixed_pos, _mm512_slli_epi64(e, 1));
+    len = _mm512_mask_mov_epi64(
+        len, fixed_pos,
+        _mm512_add_epi64(_mm512_mask_blend_epi64(_mm512_cmpgt_epi64_mask(n, k), k, n1), set64x8(1)));
+    id = _mm512_mask_mov_epi64(id, small,
+                               _mm512_sub_epi64(set64x8(kLayoutSmall - 2), _mm512_slli_epi64(e, 1)));
+    len = _mm512_mask_mov_epi64(len, small, _mm512_add_epi64(_mm512_sub_epi64(set64x8(2), e), n));
+    id = _mm512_add_epi64(id, neg);
+    len = _mm512_add_epi64(len, neg);
+    id = _mm512_mask_mov_epi64(id, zero, set64x8(kLayoutZero));
+    len = _mm512_mask_mov_epi64(len, zero, set64x8(2));
+    len = _mm512_maskz_mov_epi64(lanes, len);
+    id = _mm512_maskz_mov_epi64(lanes, id);
+    _mm512_store_si512(ids, id);
+    // Exponent characters (sign, tens, ones of |e| < 100) in bytes 13..15 of each lane.
+    const __m512i ae = _mm512_abs_epi64(e);
+    const __m512i tens = _mm512_srli_epi64(_mm512_mullo_epi64(ae, set64x8(205)), 11);
+    const __m512i ones = _mm512_sub_epi64(ae, _mm512_mullo_epi64(tens, set64x8(10)));
+    const __m512i esign = _mm512_mask_blend_epi64(_mm512_movepi64_mask(e), set64x8('+'), set64x8('-'));
+    const __m512i ech = _mm512_or_si512(
+        _mm512_slli_epi64(esign, 8),
+        _mm512_or_si512(_mm512_slli_epi64(_mm512_add_epi64(tens, set64x8('0')), 16),
+                        _mm512_slli_epi64(_mm512_add_epi64(ones, set64x8('0')), 24)));
+    const __m512i ascii0 = _mm512_set1_epi8('0');
+    bA = _mm512_mask_permutexvar_epi32(_mm512_add_epi8(bA, ascii0), 0x8888,
+                                       _mm512_setr_epi32(0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 4, 0, 0, 0, 6), ech);
+    bB = _mm512_mask_permutexvar_epi32(_mm512_add_epi8(bB, ascii0), 0x8888,
+                                       _mm512_setr_epi32(0, 0, 0, 8, 0, 0, 0, 10, 0, 0, 0, 12, 0, 0, 0, 14), ech);
+    // Lengths as bytes, broadcast over each number's lane (qword j -> lane j of its half).
+    const __m512i sel = _mm512_set_epi8(
+        24, 24, 24, 24, 24, 24, 24, 24, 24, 24, 24, 24, 24, 24, 24, 24,  //
+        16, 16, 16, 16, 16, 16, 16, 16, 16, 16, 16, 16, 16, 16, 16, 16,  //
+        8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 8,                  //
+        0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0);
+    p = emit4(p, bA, ids, _mm512_permutexvar_epi8(sel, len));
+    p = emit4(p, bB, ids + 4,
+              _mm512_permutexvar_epi8(_mm512_add_epi8(sel, _mm512_set1_epi8(32)), len));
+    i += left >= 8 ? 8 : left;
+  }
+  return p;
+}
+
 }  // namespace
+
+FieldsWriter avx512_fields_writer(int digits) {
+  static const bool available =
+      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+      __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
+      __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512vbmi") &&
+      __builtin_cpu_supports("avx512vbmi2") && __builtin_cpu_supports("bmi2");
+  if (!available) return nullptr;
+  switch (digits) {
+    case 3: return &fields_avx512<3>;
+    case 4: return &fields_avx512<4>;
+    case 5: return &fields_avx512<5>;
+    case 6: return &fields_avx512<6>;
+    case 7: return &fields_avx512<7>;
+    case 8: return &fields_avx512<8>;
+    case 9: return &fields_avx512<9>;
+    default: return nullptr;
+  }
+}
 
 FieldsWriter avx2_fields_writer(int digits) {
   static const bool available = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi2");
@@ -298,6 +509,7 @@ FieldsWriter avx2_fields_writer(int digits) {
 
 namespace evtol::record::detail {
 FieldsWriter avx2_fields_writer(int /*digits*/) { return nullptr; }
+FieldsWriter avx512_fields_writer(int /*digits*/) { return nullptr; }
 }  // namespace evtol::record::detail
 
 #endif
