@@ -8,7 +8,7 @@ controller: {type: jerk_limited, params: {}}
 aero: {type: rpm, params: {}}
 initial: {position_m: [0, 0, 0], velocity_m_s: [0, 0, 0], attitude_rpy_rad: [0, 0, 0], omega_body_rad_s: [0, 0, 0], rotors_at_hover: true}
 constraint: {type: none}
-time: {dt_s: 0.001, control_dt_s: 0.0, record_dt_s: 0.002, t_end_s: 90}
+time: {dt_s: 0.002, control_dt_s: 0.0, record_dt_s: 0.002, t_end_s: 90}
 stop: {on_route_complete: true, settle_time_s: 2.0}
 metrics: [{type: maneuverability}, {type: responsiveness}, {type: efficiency}, {type: smoothness}]
 output: {timeseries: true, report: true, plots: true}

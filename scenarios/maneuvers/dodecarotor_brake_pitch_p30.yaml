@@ -10,7 +10,7 @@ controller: {type: pid_lookahead, params: {mode: altitude_hold}}
 aero: {type: rpm, params: {}}
 initial: {position_m: [0, 0, 10], velocity_m_s: [13.8889, 0, 0], attitude_rpy_rad: [0, -0.523599, 0], omega_body_rad_s: [0, 0, 0], rotors_at_hover: true}
 constraint: {type: fixed_attitude, attitude_rpy_rad: [0, -0.523599, 0]}
-time: {dt_s: 0.001, control_dt_s: 0.0, record_dt_s: 0.002, t_end_s: 2.45}
+time: {dt_s: 0.002, control_dt_s: 0.0, record_dt_s: 0.002, t_end_s: 2.45}
 stop: {on_route_complete: false, settle_time_s: 0.0}
 metrics: [{type: efficiency}, {type: smoothness}]
 output: {timeseries: true, report: true, plots: true}

@@ -86,8 +86,8 @@ body:
 # "Tuning"); the limits (lookahead_m, a_max_*, alpha_max) are the scenario's choices, which the
 # tuner's large-step checks respect.
 controller_defaults:
-  jerk_limited: {kd_rate: [5.90793, 5.90793, 0], kd_vel_xy: 0.253219, kd_vel_z: 0.0222976, ki_rate: [82.2916, 82.2916, 0.180845], ki_vel_xy: 0.0144177, ki_vel_z: 0.011481, kp_att: [5.37324, 5.37324, 0.954861], kp_pos_xy: 0.442288, kp_pos_z: 0.535809, kp_rate: [249.46, 249.46, 4.16667], kp_vel_xy: 1.49275, kp_vel_z: 1.47255}
-  pid_lookahead: {kd_rate: [5.90595, 5.90595, 0], kd_vel_xy: 0.264219, kd_vel_z: 4.72171, ki_rate: [82.3192, 82.3192, 0.180845], ki_vel_xy: 0.0263547, ki_vel_z: 52.7183, kp_att: [4.94191, 4.94191, 0.954861], kp_pos_xy: 0.932697, kp_pos_z: 1.7498, kp_rate: [249.46, 249.46, 4.16667], kp_vel_xy: 2.91552, kp_vel_z: 199.568, lookahead_m: 3.0, a_max_xy_m_s2: 3.0, a_max_up_m_s2: 2.0, a_max_down_m_s2: 2.0, alpha_max_rad_s2: [4, 4, 2]}
+  jerk_limited: {kd_rate: [4.22849, 4.22849, 0], kd_vel_xy: 0.276326, kd_vel_z: 0.0309061, ki_rate: [45.8957, 45.8957, 0.180845], ki_vel_xy: 0.0167323, ki_vel_z: 0.0241071, kp_att: [5.52523, 5.52523, 0.954861], kp_pos_xy: 0.43438, kp_pos_z: 0.650604, kp_rate: [157.61, 157.61, 4.16667], kp_vel_xy: 1.50253, kp_vel_z: 1.79755}
+  pid_lookahead: {kd_rate: [4.22849, 4.22849, 0], kd_vel_xy: 0.294647, kd_vel_z: 4.18856, ki_rate: [45.8957, 45.8957, 0.180845], ki_vel_xy: 0.0305854, ki_vel_z: 45.3405, kp_att: [4.94191, 4.94191, 0.954861], kp_pos_xy: 0.911388, kp_pos_z: 1.77306, kp_rate: [157.61, 157.61, 4.16667], kp_vel_xy: 2.96659, kp_vel_z: 155.912, lookahead_m: 3.0, a_max_xy_m_s2: 3.0, a_max_up_m_s2: 2.0, a_max_down_m_s2: 2.0, alpha_max_rad_s2: [4, 4, 2]}
 
 # Grids: the coarse preset's blade spacing D/24 = 0.10 m is coarser than these 2.4 m blades' thin
 # trailing edges and left slivers in the rotor sub-domains (min dihedral 0.42 deg, aspect ratio 227,
