@@ -295,6 +295,43 @@ EVTOL_AVX2 char* fields_avx2(char* p, const double* v, std::size_t count) {
 
 EVTOL_AVX512 inline __m512i set64x8(std::int64_t x) { return _mm512_set1_epi64(x); }
 
+/// LengthRules<D> rows packed one per qword (t | b << 8 | c << 16 | id << 24 | per_digit << 32)
+/// for the 15 classes, as two 8-lane registers for a two-source permute.
+template <int D>
+struct PackedRules {
+  __m512i lo, hi;
+  PackedRules() {
+    alignas(64) std::int64_t rows[16] = {};
+    for (std::size_t c = 0; c < 15; ++c) {
+      const LengthRule& r = kLengthRules<D>.at[c];
+      rows[c] = static_cast<std::int64_t>(r.t) | (static_cast<std::int64_t>(r.b) << 8) |
+                (static_cast<std::int64_t>(r.c) << 16) | (static_cast<std::int64_t>(r.id) << 24) |
+                (static_cast<std::int64_t>(r.id_per_digit != 0) << 32);
+    }
+    std::memcpy(&lo, rows, 64);
+    std::memcpy(&hi, rows + 8, 64);
+  }
+};
+template <int D>
+const PackedRules<D> kPackedRules{};
+
+/// "?±TO" per decimal exponent e in [-40, 23] (byte 1 the sign, 2 and 3 the digits of |e|), as
+/// the dwords of four 16-lane registers.
+struct ExponentChars {
+  __m512i q[4];
+  ExponentChars() {
+    alignas(64) std::uint32_t d[64];
+    for (int i = 0; i < 64; ++i) {
+      const int e = i - 40, ae = e < 0 ? -e : e;
+      d[i] = (static_cast<std::uint32_t>(e < 0 ? '-' : '+') << 8) |
+             (static_cast<std::uint32_t>('0' + ae / 10) << 16) |
+             (static_cast<std::uint32_t>('0' + ae % 10) << 24);
+    }
+    std::memcpy(q, d, sizeof d);
+  }
+};
+const ExponentChars kExponentChars;
+
 /// w[j] for the 64-entry window held in t[0..8) (8 doubles each), j in [0, 64) per lane.
 EVTOL_AVX512 inline __m512d window64(const __m512d* t, __m512i j) {
   const __m512d q0 = _mm512_permutex2var_pd(t[0], j, t[1]);
@@ -414,45 +451,39 @@ EVTOL_AVX512 char* fields_avx512(char* p, const double* v, std::size_t count) {
     const __m512i chunk = _mm512_and_si512(
         _mm512_srlv_epi64(both, _mm512_setr_epi64(0, 16, 32, 48, 0, 16, 32, 48)), set64x8(0xFFFF));
     const __m512i n = _mm512_sub_epi64(set64x8(64), _mm512_lzcnt_epi64(chunk));
-    // Layout id and length per number, as lanes (the rules of LengthRules): scientific unless
-    // fixed (0 <= e < D) or small (-4 <= e < 0); then the sign; zero; absent lanes get length 0.
+    // Layout id and length per number, as lanes: the packed LengthRules row of its class
+    // (e + 4 when fixed, 13 scientific, 14 zero) from a 16-entry table in two registers.
     const __mmask8 neg_k = _mm512_movepi64_mask(bits) & ~zero;
     const __m512i neg = _mm512_maskz_set1_epi64(neg_k, 1);
-    const __mmask8 fixed_pos = _mm512_cmplt_epu64_mask(e, set64x8(D));
-    const __mmask8 small = _mm512_cmplt_epu64_mask(_mm512_add_epi64(e, set64x8(4)), set64x8(4));
-    const __m512i k = _mm512_add_epi64(e, set64x8(1));  // integer digits when fixed
-    const __m512i n1 = _mm512_add_epi64(n, set64x8(1));
-    __m512i id = _mm512_add_epi64(_mm512_slli_epi64(n, 1), set64x8(kLayoutSci - 2));
-    __m512i len = _mm512_add_epi64(
-        _mm512_mask_blend_epi64(_mm512_cmpgt_epi64_mask(n, set64x8(1)), set64x8(1), n1), set64x8(5));
-    id = _mm512_mask_mov_epi64(id, fixed_pos, _mm512_slli_epi64(e, 1));
-    len = _mm512_mask_mov_epi64(
-        len, fixed_pos,
-        _mm512_add_epi64(_mm512_mask_blend_epi64(_mm512_cmpgt_epi64_mask(n, k), k, n1), set64x8(1)));
-    id = _mm512_mask_mov_epi64(id, small,
-                               _mm512_sub_epi64(set64x8(kLayoutSmall - 2), _mm512_slli_epi64(e, 1)));
-    len = _mm512_mask_mov_epi64(len, small, _mm512_add_epi64(_mm512_sub_epi64(set64x8(2), e), n));
-    id = _mm512_add_epi64(id, neg);
-    len = _mm512_add_epi64(len, neg);
-    id = _mm512_mask_mov_epi64(id, zero, set64x8(kLayoutZero));
-    len = _mm512_mask_mov_epi64(len, zero, set64x8(2));
-    len = _mm512_maskz_mov_epi64(lanes, len);
-    id = _mm512_maskz_mov_epi64(lanes, id);
+    const __m512i e4 = _mm512_add_epi64(e, set64x8(4));
+    __m512i cls = _mm512_mask_blend_epi64(_mm512_cmplt_epu64_mask(e4, set64x8(D + 4)), set64x8(13), e4);
+    cls = _mm512_mask_mov_epi64(cls, zero, set64x8(14));
+    const __m512i rule = _mm512_permutex2var_epi64(kPackedRules<D>.lo, cls, kPackedRules<D>.hi);
+    const __m512i byte = set64x8(0xFF);
+    const __m512i r_t = _mm512_and_si512(rule, byte);
+    const __m512i r_b = _mm512_and_si512(_mm512_srli_epi64(rule, 8), byte);
+    const __m512i r_c = _mm512_and_si512(_mm512_srli_epi64(rule, 16), byte);
+    const __m512i r_id = _mm512_and_si512(_mm512_srli_epi64(rule, 24), byte);
+    const __mmask8 per_digit = _mm512_test_epi64_mask(rule, set64x8(std::int64_t{1} << 32));
+    // len = 1 + neg + (n > t ? n + b : c); id = id + neg + 2 (n - 1) for the scientific rows
+    __m512i len = _mm512_mask_blend_epi64(_mm512_cmpgt_epi64_mask(n, r_t), r_c, _mm512_add_epi64(n, r_b));
+    len = _mm512_maskz_mov_epi64(lanes, _mm512_add_epi64(_mm512_add_epi64(len, neg), set64x8(1)));
+    __m512i id = _mm512_mask_add_epi64(r_id, per_digit, r_id,
+                                       _mm512_slli_epi64(_mm512_sub_epi64(n, set64x8(1)), 1));
+    id = _mm512_maskz_mov_epi64(lanes, _mm512_add_epi64(id, neg));
     _mm512_store_si512(ids, id);
-    // Exponent characters (sign, tens, ones of |e| < 100) in bytes 13..15 of each lane.
-    const __m512i ae = _mm512_abs_epi64(e);
-    const __m512i tens = _mm512_srli_epi64(_mm512_mullo_epi64(ae, set64x8(205)), 11);
-    const __m512i ones = _mm512_sub_epi64(ae, _mm512_mullo_epi64(tens, set64x8(10)));
-    const __m512i esign = _mm512_mask_blend_epi64(_mm512_movepi64_mask(e), set64x8('+'), set64x8('-'));
-    const __m512i ech = _mm512_or_si512(
-        _mm512_slli_epi64(esign, 8),
-        _mm512_or_si512(_mm512_slli_epi64(_mm512_add_epi64(tens, set64x8('0')), 16),
-                        _mm512_slli_epi64(_mm512_add_epi64(ones, set64x8('0')), 24)));
+    // Exponent characters (sign, tens, ones) in bytes 13..15 of each lane: the dword of
+    // kExponentChars for e in [-40, 23], from its four registers.
+    const __m512i ei = _mm512_castsi256_si512(_mm512_cvtepi64_epi32(_mm512_add_epi64(e, set64x8(40))));
+    const __m512i ech = _mm512_mask_blend_epi32(
+        _mm512_test_epi32_mask(ei, _mm512_set1_epi32(32)),
+        _mm512_permutex2var_epi32(kExponentChars.q[0], ei, kExponentChars.q[1]),
+        _mm512_permutex2var_epi32(kExponentChars.q[2], ei, kExponentChars.q[3]));
     const __m512i ascii0 = _mm512_set1_epi8('0');
     bA = _mm512_mask_permutexvar_epi32(_mm512_add_epi8(bA, ascii0), 0x8888,
-                                       _mm512_setr_epi32(0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 4, 0, 0, 0, 6), ech);
+                                       _mm512_setr_epi32(0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 3), ech);
     bB = _mm512_mask_permutexvar_epi32(_mm512_add_epi8(bB, ascii0), 0x8888,
-                                       _mm512_setr_epi32(0, 0, 0, 8, 0, 0, 0, 10, 0, 0, 0, 12, 0, 0, 0, 14), ech);
+                                       _mm512_setr_epi32(0, 0, 0, 4, 0, 0, 0, 5, 0, 0, 0, 6, 0, 0, 0, 7), ech);
     // Lengths as bytes, broadcast over each number's lane (qword j -> lane j of its half).
     const __m512i sel = _mm512_set_epi8(
         24, 24, 24, 24, 24, 24, 24, 24, 24, 24, 24, 24, 24, 24, 24, 24,  //

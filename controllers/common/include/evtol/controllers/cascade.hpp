@@ -117,6 +117,7 @@ class CascadeCore {
               const Eigen::Matrix3d& inertia_body_kg_m2, double gravity_m_s2)
       : gains_(g),
         limits_(l),
+        tan_tilt_max_(std::tan(l.tilt_max_rad)),
         mass_kg_(mass_kg),
         inertia_(inertia_body_kg_m2),
         gravity_m_s2_(gravity_m_s2) {
@@ -278,7 +279,7 @@ class CascadeCore {
     Eigen::Vector3d out = a;
     out.z() = std::clamp(out.z(), -std::min(limits_.a_max_down_m_s2, 0.95 * gravity_m_s2_),
                          limits_.a_max_up_m_s2);
-    const double tilt_cap = (gravity_m_s2_ + out.z()) * std::tan(limits_.tilt_max_rad);
+    const double tilt_cap = (gravity_m_s2_ + out.z()) * tan_tilt_max_;
     const double cap = std::min(limits_.a_max_xy_m_s2, tilt_cap);
     const double a_xy = std::hypot(out.x(), out.y());
     if (a_xy > cap && a_xy > 0.0) {
@@ -300,6 +301,7 @@ class CascadeCore {
 
   CascadeGains gains_;
   CascadeLimits limits_;
+  double tan_tilt_max_ = 0.0;  ///< tan(limits_.tilt_max_rad), once (it was a tan per step)
   double mass_kg_ = 1.0;
   Eigen::Matrix3d inertia_ = Eigen::Matrix3d::Identity();
   double gravity_m_s2_ = 9.81;
