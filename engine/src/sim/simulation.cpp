@@ -392,8 +392,10 @@ struct Simulation::Impl {
     started = true;
     wall_start = Clock::now();
     if (!opt.out_dir.empty() && opt.write_timeseries && scn.output.timeseries) {
-      csv = std::make_unique<record::CsvTimeSeriesWriter>(opt.out_dir / "timeseries.csv", 256,
-                                                          scn.output.timeseries_digits);
+      // Checked every 16 rows: written when 0.5 s of wall time has passed (a slow run's rows
+      // reach the disk as they come) or 1 MB is buffered (a fast run writes in large blocks).
+      csv = std::make_unique<record::CsvTimeSeriesWriter>(opt.out_dir / "timeseries.csv", 16,
+                                                          scn.output.timeseries_digits, 0.5);
       csv->begin(columns);
     }
     if (opt.extra_sink) opt.extra_sink->begin(columns);

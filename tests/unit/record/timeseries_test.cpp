@@ -3,7 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <fstream>
+#include <thread>
 #include <sstream>
 
 #include "evtol/record/run_summary.hpp"
@@ -64,6 +66,44 @@ TEST(TimeSeries, CsvIsFlushedAsItGrows) {
   // Every row has as many fields as the header.
   const auto count = [](const std::string& s) { return std::count(s.begin(), s.end(), ','); };
   for (const auto& l : lines) EXPECT_EQ(count(l), count(lines[0]));
+  std::filesystem::remove_all(dir);
+}
+
+// A fast run (rows faster than the flush interval) is written in ~1 MB blocks ending on 64 KB
+// boundaries of the file, nothing is lost at the end, and a slow one is flushed by time.
+TEST(TimeSeries, LargeBlocksEndOnAlignedOffsetsAndSlowRunsFlushByTime) {
+  const auto dir = temp_dir("aligned");
+  const auto cols = timeseries_columns(8);
+  std::vector<double> row(cols.size() - 1, 0.0);
+  {
+    CsvTimeSeriesWriter w(dir / "fast.csv", 16, 9, /*min_flush_interval_s=*/1e9);
+    w.begin(cols);
+    const auto header = std::filesystem::file_size(dir / "fast.csv");
+    std::size_t rows = 0;
+    while (std::filesystem::file_size(dir / "fast.csv") == header) {
+      for (std::size_t k = 1; k < row.size(); ++k) row[k] = 1.0 / static_cast<double>(rows + k);
+      row[0] = 0.002 * static_cast<double>(rows++);
+      w.row(row, "forward_acceleration");
+      ASSERT_LT(rows, 20000u) << "never flushed";
+    }
+    const auto on_disk = std::filesystem::file_size(dir / "fast.csv");
+    EXPECT_EQ(on_disk % (64 * 1024), 0u);
+    EXPECT_GE(on_disk, 1024u * 1024u - 64u * 1024u);
+    w.end();
+    EXPECT_EQ(lines_of(dir / "fast.csv").size(), rows + 1);
+  }
+  {
+    CsvTimeSeriesWriter w(dir / "slow.csv", 2, 9, /*min_flush_interval_s=*/0.05);
+    w.begin(cols);
+    w.row(row, "ascent");
+    w.row(row, "ascent");  // checked now, but too soon
+    EXPECT_EQ(lines_of(dir / "slow.csv").size(), 1u);
+    std::this_thread::sleep_for(std::chrono::milliseconds(80));
+    w.row(row, "ascent");
+    w.row(row, "ascent");  // checked after the interval: written
+    EXPECT_EQ(lines_of(dir / "slow.csv").size(), 5u);
+    w.end();
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -2,6 +2,7 @@
 // Time series of a run: DIR/timeseries.csv (docs/timeseries.md lists every column with unit and
 // frame). Rows are formatted into a preallocated buffer (record/number_format.hpp) and flushed
 // every `flush_every_rows` rows and at the end, so a crashed run keeps what it had.
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <span>
@@ -38,13 +39,16 @@ class TimeSeriesSink {
   virtual void end() = 0;
 };
 
-/// Writes CSV with a header line. Buffered; flushes every `flush_every_rows` rows and in end().
+/// Writes CSV with a header line. Buffered; every `flush_every_rows` rows it flushes when
+/// `min_flush_interval_s` of wall time has passed since the last flush (0: always), and in end();
+/// once 1 MB is buffered it writes up to the file's last 64 KB boundary (large aligned writes are
+/// the page cache's cheapest; less than 64 KB stays for the next flush).
 /// The first column (t) is written exactly (shortest round trip), the others with
 /// `significant_digits` (3..17; 17 = exact).
 class CsvTimeSeriesWriter final : public TimeSeriesSink {
  public:
   explicit CsvTimeSeriesWriter(std::filesystem::path path, std::size_t flush_every_rows = 256,
-                               int significant_digits = 9);
+                               int significant_digits = 9, double min_flush_interval_s = 0.0);
   ~CsvTimeSeriesWriter() override;
   CsvTimeSeriesWriter(const CsvTimeSeriesWriter&) = delete;
   CsvTimeSeriesWriter& operator=(const CsvTimeSeriesWriter&) = delete;
@@ -55,8 +59,11 @@ class CsvTimeSeriesWriter final : public TimeSeriesSink {
   [[nodiscard]] const std::filesystem::path& path() const { return path_; }
 
  private:
-  void flush_buffer();
+  void flush_buffer(bool aligned = false);
   std::filesystem::path path_;
+  double min_flush_interval_s_;
+  std::size_t file_bytes_ = 0;
+  std::chrono::steady_clock::time_point last_flush_{};
   std::FILE* file_ = nullptr;
   std::vector<char> buf_;
   std::size_t used_ = 0, rows_ = 0, since_flush_ = 0, flush_every_;
