@@ -188,12 +188,12 @@ Flight fly(const std::string& scenario_file) {
 struct Bounds {
   double max_deviation_m, max_deviation_outside_corners_m, max_overshoot_m, t_min_s, t_max_s;
 };
-// pid_lookahead with the tuner's gains (measured: route dev 0.055 / 0.086 m, outside corners
-// 0.046 / 0.038 m, overshoot 0.000 / 0.000 m, 23.7 / 27.6 s incl. settle, Octorotor /
-// Dodecarotor).
+// pid_lookahead with the tuner's gains at the 2 ms step (measured: route dev 0.092 / 0.093 m,
+// outside corners 0.017 / 0.028 m, overshoot 0.000 / 0.011 m, 24.0 / 28.0 s incl. settle,
+// Octorotor / Dodecarotor).
 constexpr Bounds kPidBounds{0.12, 0.08, 0.02, 20.0, 30.0};
-// jerk_limited (measured: 0.020 / 0.048 m, outside corners 0.013 / 0.045 m, overshoot 0.000 m,
-// 31.5 s incl. settle).
+// jerk_limited (measured: 0.034 / 0.084 m, outside corners 0.021 / 0.070 m, overshoot
+// 0.000 / 0.001 m, 31.5 s incl. settle).
 constexpr Bounds kJerkBounds{0.10, 0.10, 0.02, 25.0, 33.0};
 
 // Steady cruise: a saturation-driven limit cycle of the speed loop against the rate-limited
@@ -204,9 +204,9 @@ constexpr double kCruiseMaxQ_rad_s = 0.1;  // a tenth of the vehicles' pitch-rat
 
 // No rotor-command chatter while braking: the Octorotor's pid_lookahead with kp_att 10.6 flew its
 // deceleration in a 7 Hz relay cycle of the pitch loop (ω_cmd 135 <-> 265 rad/s, 60.9 rad/s per
-// 2 ms, 58.3 reversals/s; docs/controllers.md); after the braking-checked tuning 4.7 rad/s, 7.7 /s.
-// The Dodecarotor's pid_lookahead (17.1 rad/s, 11.5 /s) is its pitch command reversing at the
-// clamp, once at the start and end of braking; jerk_limited < 4 rad/s, < 1 /s.
+// 2 ms, 58.3 reversals/s; docs/controllers.md); after the braking-checked tuning at the 2 ms
+// step 19.7 rad/s, 8.5 /s; the Dodecarotor's pid_lookahead 0.7 rad/s, 1.1 /s; jerk_limited
+// < 2.5 rad/s, < 1 /s.
 constexpr double kBrakeMaxDomegaCmd_rad_s = 25.0;
 constexpr double kBrakeReversals_per_s = 20.0;
 
