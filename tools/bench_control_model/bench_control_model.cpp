@@ -60,10 +60,10 @@ Outcome run_once(const evtol::config::ScenarioConfig& scn, const evtol::plugin::
   while (sim.step()) {
   }
   g_counting = false;
+  sim.finish();  // timed too: the last rows of the series are written here
   const double loop_cpu = cpu_now_s() - c0;
   const double loop_wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  sim.finish();
   Outcome o;
   o.sim_s = sim.summary().duration_s;
   o.wall_s = loop_wall;

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace evtol::controllers {
 
@@ -34,16 +35,36 @@ inline Eigen::Quaterniond quat_from_rpy(const Eigen::Vector3d& rpy_rad) {
 /// y_C = (−sin ψ, cos ψ, 0) (so the z-y-x yaw of R_des is exactly ψ); b_y = b_z × b_x;
 /// R_des = [b_x b_y b_z]. Tilt compensation: the
 /// thrust is T = m f·b_z(current), so the vertical force stays right while the attitude lags.
-inline ThrustAttitude invert_acceleration(const Eigen::Vector3d& acc_des_world_m_s2, double yaw_rad,
-                                          double mass_kg, double gravity_m_s2,
+/// sin ψ and cos ψ of the yaw target, recomputed only when ψ changes (the route heading is
+/// constant along a segment); a cache, not controller state.
+struct YawTrig {
+  double yaw_rad = std::numeric_limits<double>::quiet_NaN(), sin_yaw = 0.0, cos_yaw = 1.0;
+  void update(double yaw) {
+    if (yaw == yaw_rad) return;
+    yaw_rad = yaw;
+    sin_yaw = std::sin(yaw);
+    cos_yaw = std::cos(yaw);
+  }
+};
+
+inline ThrustAttitude invert_acceleration(const Eigen::Vector3d& acc_des_world_m_s2,
+                                          const YawTrig& yaw, double mass_kg, double gravity_m_s2,
                                           const Eigen::Quaterniond& q_world_from_body_now) {
   Eigen::Vector3d f = acc_des_world_m_s2 + Eigen::Vector3d(0.0, 0.0, gravity_m_s2);
-  if (f.norm() < 1e-6) f = Eigen::Vector3d(0.0, 0.0, 1e-6);
-  const Eigen::Vector3d b_z = f.normalized();
-  const Eigen::Vector3d y_c(-std::sin(yaw_rad), std::cos(yaw_rad), 0.0);
+  double f_norm = f.norm();  // each norm once (as Eigen's normalized(): v / sqrt(|v|^2))
+  if (f_norm < 1e-6) {
+    f = Eigen::Vector3d(0.0, 0.0, 1e-6);
+    f_norm = f.norm();
+  }
+  const Eigen::Vector3d b_z = f / f_norm;
+  const Eigen::Vector3d y_c(-yaw.sin_yaw, yaw.cos_yaw, 0.0);
   Eigen::Vector3d b_x = y_c.cross(b_z);
-  if (b_x.norm() < 1e-6) b_x = Eigen::Vector3d(std::cos(yaw_rad), std::sin(yaw_rad), 0.0);
-  b_x.normalize();
+  double bx_norm = b_x.norm();
+  if (bx_norm < 1e-6) {
+    b_x = Eigen::Vector3d(yaw.cos_yaw, yaw.sin_yaw, 0.0);
+    bx_norm = b_x.norm();
+  }
+  b_x /= bx_norm;
   const Eigen::Vector3d b_y = b_z.cross(b_x);
   Eigen::Matrix3d r;
   r.col(0) = b_x;
@@ -55,6 +76,14 @@ inline ThrustAttitude invert_acceleration(const Eigen::Vector3d& acc_des_world_m
   const Eigen::Vector3d b_z_now = q_world_from_body_now * Eigen::Vector3d::UnitZ();
   out.thrust_N = std::max(0.0, mass_kg * f.dot(b_z_now));
   return out;
+}
+
+inline ThrustAttitude invert_acceleration(const Eigen::Vector3d& acc_des_world_m_s2, double yaw_rad,
+                                          double mass_kg, double gravity_m_s2,
+                                          const Eigen::Quaterniond& q_world_from_body_now) {
+  YawTrig yaw;
+  yaw.update(yaw_rad);
+  return invert_acceleration(acc_des_world_m_s2, yaw, mass_kg, gravity_m_s2, q_world_from_body_now);
 }
 
 /// Attitude error as a body-frame rotation vector from the quaternion error

@@ -208,7 +208,8 @@ class CascadeCore {
       out.acc_cmd_world_m_s2 = a_cmd;
 
       // ---- inversion → target attitude and collective thrust
-      ta = invert_acceleration(a_cmd, ref.yaw_rad, mass_kg_, gravity_m_s2_, s.q_world_from_body);
+      yaw_trig_.update(ref.yaw_rad);
+      ta = invert_acceleration(a_cmd, yaw_trig_, mass_kg_, gravity_m_s2_, s.q_world_from_body);
       if (altitude_only_) {
         const double bz_up = (s.q_world_from_body * Eigen::Vector3d::UnitZ()).z();
         ta.thrust_N = mass_kg_ * (gravity_m_s2_ + a_cmd.z()) / std::max(0.2, bz_up);
@@ -302,6 +303,7 @@ class CascadeCore {
   CascadeGains gains_;
   CascadeLimits limits_;
   double tan_tilt_max_ = 0.0;  ///< tan(limits_.tilt_max_rad), once (it was a tan per step)
+  YawTrig yaw_trig_;           ///< sin/cos of the last yaw target (a cache, not checkpointed)
   double mass_kg_ = 1.0;
   Eigen::Matrix3d inertia_ = Eigen::Matrix3d::Identity();
   double gravity_m_s2_ = 9.81;
