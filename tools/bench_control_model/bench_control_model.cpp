@@ -81,7 +81,7 @@ Outcome run_once(const evtol::config::ScenarioConfig& scn, const evtol::plugin::
 int main(int argc, char** argv) {
   using namespace evtol;
   std::string scenario = std::string(EVTOL_SOURCE_DIR) + "/scenarios/octorotor_route.yaml";
-  int repeat = 3;
+  int repeat = 30;  // best of 30: this VM's speed varies in bursts
   std::string only;  // "", "without" or "with": run one of the two modes (for profiling)
   std::vector<std::filesystem::path> plugin_paths;
   for (int i = 1; i < argc; ++i) {
