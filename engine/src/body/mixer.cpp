@@ -16,12 +16,17 @@ namespace {
 /// Largest k in [0, 1] with lo <= a + k b <= hi componentwise, given that a is feasible.
 double max_feasible_scale(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
                           const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+  // A ratio can lower k below 1 only when the room is smaller than the step (room < b for b > 0,
+  // room > b for b < 0); the division is skipped otherwise (the result is the same: a correctly
+  // rounded quotient of room >= b > 0 is >= 1). Unsaturated, no rotor divides.
   double k = 1.0;
   for (Eigen::Index i = 0; i < a.size(); ++i) {
     if (b[i] > 0.0) {
-      k = std::min(k, (hi[i] - a[i]) / b[i]);
+      const double room = hi[i] - a[i];
+      if (room < b[i]) k = std::min(k, room / b[i]);
     } else if (b[i] < 0.0) {
-      k = std::min(k, (lo[i] - a[i]) / b[i]);
+      const double room = lo[i] - a[i];
+      if (room > b[i]) k = std::min(k, room / b[i]);
     }
   }
   return std::max(k, 0.0);
