@@ -149,11 +149,6 @@ EVTOL_AVX2 inline __m256i digit_lanes(__m256i w_two) {
   return _mm256_packus_epi16(_mm256_sub_epi16(q, tens), _mm256_setzero_si256());
 }
 
-template <int D>
-EVTOL_AVX2 inline char* one_scalar(char* p, double x) {
-  char* q = write_significant_fast<D>(p, x);
-  return q != nullptr ? q : write_significant(p, x, D);
-}
 
 template <int D>
 EVTOL_AVX2 char* fields_avx2(char* p, const double* v, std::size_t count) {
@@ -206,7 +201,7 @@ EVTOL_AVX2 char* fields_avx2(char* p, const double* v, std::size_t count) {
     if (_mm_movemask_epi8(special) != 0) [[unlikely]] {
       for (std::size_t j = 0; j < 4; ++j) {
         *p++ = ',';
-        p = one_scalar<D>(p, v[i + j]);
+        p = write_one<D>(p, v[i + j]);
       }
       continue;
     }
@@ -276,7 +271,7 @@ EVTOL_AVX2 char* fields_avx2(char* p, const double* v, std::size_t count) {
   }
   for (; i < count; ++i) {
     *p++ = ',';
-    p = one_scalar<D>(p, v[i]);
+    p = write_one<D>(p, v[i]);
   }
   return p;
 }
@@ -419,7 +414,7 @@ EVTOL_AVX512 char* fields_avx512(char* p, const double* v, std::size_t count) {
       const std::size_t batch = left >= 8 ? 8 : left;
       for (std::size_t j = 0; j < batch; ++j) {
         *p++ = ',';
-        p = one_scalar<D>(p, v[i + j]);
+        p = write_one<D>(p, v[i + j]);
       }
       i += batch;
       continue;

@@ -135,14 +135,18 @@ inline __m128i sse2_digits8(std::uint32_t v) {
   return _mm_sub_epi16(q, tens);
 }
 
-inline Digits16 digits16_sse2(std::uint32_t hi, std::uint32_t lo) {
-  const __m128i d = _mm_packus_epi16(sse2_digits8(hi), sse2_digits8(lo));  // 16 byte digits
+/// A Digits16 from 16 digit bytes (values 0..9): ASCII, its two words and the significant count.
+inline Digits16 digits_of_bytes(__m128i d) {
   const unsigned nonzero =
       ~static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(d, _mm_setzero_si128()))) & 0xFFFFu;
   const __m128i ascii = _mm_add_epi8(d, _mm_set1_epi8('0'));
   const auto w1 = static_cast<std::uint64_t>(_mm_cvtsi128_si64(ascii));
   const auto w2 = static_cast<std::uint64_t>(_mm_cvtsi128_si64(_mm_unpackhi_epi64(ascii, ascii)));
   return {w1, w2, nonzero ? 32 - std::countl_zero(nonzero) : 0, ascii};
+}
+
+inline Digits16 digits16_sse2(std::uint32_t hi, std::uint32_t lo) {
+  return digits_of_bytes(_mm_packus_epi16(sse2_digits8(hi), sse2_digits8(lo)));
 }
 #endif
 
@@ -158,14 +162,9 @@ inline Digits16 digits16(std::uint32_t hi, std::uint32_t lo) {
 /// one 8-digit conversion, shifted one byte right behind the first digit.
 inline Digits16 digits9(std::uint32_t first, std::uint32_t rest) {
 #if defined(EVTOL_RECORD_SSE2)
-  __m128i d = _mm_packus_epi16(sse2_digits8(rest), _mm_setzero_si128());
-  d = _mm_or_si128(_mm_slli_si128(d, 1), _mm_cvtsi32_si128(static_cast<int>(first)));
-  const unsigned nonzero =
-      ~static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(d, _mm_setzero_si128()))) & 0xFFFFu;
-  const __m128i ascii = _mm_add_epi8(d, _mm_set1_epi8('0'));
-  const auto w1 = static_cast<std::uint64_t>(_mm_cvtsi128_si64(ascii));
-  const auto w2 = static_cast<std::uint64_t>(_mm_cvtsi128_si64(_mm_unpackhi_epi64(ascii, ascii)));
-  return {w1, w2, nonzero ? 32 - std::countl_zero(nonzero) : 0, ascii};
+  const __m128i d = _mm_packus_epi16(sse2_digits8(rest), _mm_setzero_si128());
+  return digits_of_bytes(
+      _mm_or_si128(_mm_slli_si128(d, 1), _mm_cvtsi32_si128(static_cast<int>(first))));
 #else
   return digits16_swar(first * 10000000u + rest / 10u, (rest % 10u) * 10000000u);
 #endif
@@ -270,12 +269,18 @@ inline char* write_significant_fast(char* out, double x) {
 namespace evtol::record::detail {
 
 /// ",v0,v1,..." at p with D significant digits, one number at a time (the portable path).
+/// One number with D significant digits: the fast path, else the general one.
+template <int D>
+inline char* write_one(char* p, double x) {
+  char* q = write_significant_fast<D>(p, x);
+  return q != nullptr ? q : write_significant(p, x, D);
+}
+
 template <int D>
 inline char* fields_scalar(char* p, const double* v, std::size_t count) {
   for (std::size_t i = 0; i < count; ++i) {
     *p++ = ',';
-    char* q = write_significant_fast<D>(p, v[i]);
-    p = q != nullptr ? q : write_significant(p, v[i], D);
+    p = write_one<D>(p, v[i]);
   }
   return p;
 }
