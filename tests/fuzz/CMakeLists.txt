@@ -7,9 +7,10 @@ set(_src ${PROJECT_SOURCE_DIR}/engine/src)
 # A static library: a harness links only the objects it reaches.
 file(GLOB _readers CONFIGURE_DEPENDS ${_src}/config/*.cpp ${_src}/core/*.cpp ${_src}/geometry/*.cpp
      ${_src}/flow/*.cpp ${_src}/mcd/*.cpp ${_src}/mesh/*.cpp)
-# flow/case.cpp also holds the case runner: its checkpoints and history key (record/checkpoint.cpp).
+# flow/case.cpp also holds the case runner: its checkpoints and history key (record/checkpoint.cpp)
+# and the rank seam it runs through (parallel/world.cpp, serial here: no MPI, no METIS).
 list(APPEND _readers ${_src}/metrics/timeseries.cpp ${_src}/record/series.cpp
-     ${_src}/record/checkpoint.cpp)
+     ${_src}/record/checkpoint.cpp ${_src}/parallel/world.cpp)
 add_library(evtol_fuzz_readers STATIC ${_readers})
 target_include_directories(evtol_fuzz_readers PUBLIC ${PROJECT_SOURCE_DIR}/engine/include
                            PRIVATE ${_src})
