@@ -74,6 +74,15 @@ std::vector<std::string_view> words(std::string_view line) {
   return out;
 }
 
+// The elements whose count assimp 5.2 reads (PlyParser.cpp, PLY::Element::ParseSemantic). Of any
+// other element it keeps the name but reads the count from the name itself (strtoul10 on it: the
+// name's leading digits, else 0), and so reads the data after it out of place.
+bool assimp_knows(std::string_view element) {
+  for (const char* k : {"vertex", "face", "tristrips", "edge", "material", "TextureFile"})
+    if (element == k) return true;
+  return false;
+}
+
 bool is_vertex_index_list(const Element& e, const Property& p) {
   return e.name == "face" && p.count_type &&
          (p.name == "vertex_indices" || p.name == "vertex_index");
@@ -179,6 +188,18 @@ class DataWalker {
     return false;
   }
 
+  /// Whether an ASCII integer token is written as assimp 5.2 reads it: digits (unsigned types,
+  /// strtoul10) or digits after one '+' or '-' (signed, strtol10; assimp/fast_atof.h). Its reader
+  /// stops at the first other character and reads the next value from there, so a face "+3 1 6 5"
+  /// (a uchar count with a sign, which from_chars takes) became a count 0 and misread items, and
+  /// its post-processing aborted the process (fuzz_surface_ply). A decimal point or exponent
+  /// ("3.0", "3e0") does the same.
+  static bool integer_syntax(std::string_view tok, bool is_signed) {
+    if (is_signed && !tok.empty() && (tok[0] == '+' || tok[0] == '-')) tok.remove_prefix(1);
+    return !tok.empty() &&
+           std::all_of(tok.begin(), tok.end(), [](char c) { return c >= '0' && c <= '9'; });
+  }
+
   /// ASCII values are read as tokens, but assimp 5.2's reader takes one item (a vertex, a face)
   /// a line, and an item spread over lines or sharing one reached its post-processing with
   /// indices it never read (fuzz_surface_ply: SIGBUS in assimp on a face "3 4" followed by a
@@ -223,10 +244,15 @@ class DataWalker {
       const double span = std::ldexp(1.0, 8 * t.bytes);
       const double lo = t.is_signed ? -span / 2.0 : 0.0;
       const double hi = (t.is_signed ? span / 2.0 : span) - 1.0;
-      if (!(v >= lo && v <= hi) || v != std::trunc(v))
+      if (!(v >= lo && v <= hi) || v != std::trunc(v)) {
         bad_ = where(
             fmt::format("'{}' does not fit the type {} (expected a whole number from {} to {})",
                         tok, t.name, lo, hi));
+      } else if (!integer_syntax(tok, t.is_signed)) {
+        bad_ = where(fmt::format(
+            "'{}' is not written as a value of type {} (expected {})", tok, t.name,
+            t.is_signed ? "digits after an optional sign" : "digits only, with no sign"));
+      }
     }
     return v;
   }
@@ -334,7 +360,28 @@ std::string ply_problem(std::string_view bytes, const std::string& file) {
   if (!format) return at(line, "the header has no 'format' line");
   std::uint64_t vertex_count = 0;
   bool have_vertex = false;
+  // An element assimp does not know: a name led by digits gave the count 954,437,176 and a 22 GB
+  // allocation (fuzz_surface_ply, tests/fuzz/corpus/ply/oom_element_name_digits.ply); one with
+  // items before the vertices made assimp read them from its lines, and abort in its
+  // post-processing (PlyCheck.ElementsAssimpDoesNotKnowComeLast).
+  const Element* unknown_with_items = nullptr;
   for (const auto& e : elements) {
+    if (!assimp_knows(e.name)) {
+      if (e.name[0] >= '0' && e.name[0] <= '9')
+        return at(e.line,
+                  fmt::format("element '{}': a name that begins with a digit (assimp reads the "
+                              "count of an element other than vertex, face, tristrips, edge, "
+                              "material or TextureFile from its name)",
+                              e.name));
+      if (e.count > 0 && !unknown_with_items) unknown_with_items = &e;
+    } else if (unknown_with_items) {
+      return at(unknown_with_items->line,
+                fmt::format("element '{}' ({} items) comes before element '{}': assimp reads "
+                            "the count of an element other than vertex, face, tristrips, edge, "
+                            "material or TextureFile as 0, and so the data after it out of "
+                            "place (expected such an element after the others, or none)",
+                            unknown_with_items->name, unknown_with_items->count, e.name));
+    }
     if (e.count > 0 && e.props.empty())
       return at(e.line,
                 fmt::format("element '{}' declares {} items but no properties", e.name, e.count));

@@ -155,6 +155,64 @@ TEST(PlyCheck, IntegerTokensMustFitTheirType) {
   EXPECT_NE(ply_problem(seed, "u.ply").find("does not fit the type int"), std::string::npos);
 }
 
+// fuzz_surface_ply: a face "+3 1 6 5" passed the walk (from_chars takes the sign) but assimp
+// reads an unsigned value with strtoul10, which stops at the '+': a face count 0, the line's
+// values misread, and its post-processing aborted the process
+// (tests/fuzz/corpus/ply/abort_signed_uchar_count.ply). Integer tokens are written as assimp reads
+// them: digits, after an optional sign for signed types only.
+TEST(PlyCheck, IntegerTokensAreWrittenAsAssimpReadsThem) {
+  const std::string as_uchar =
+      "' is not written as a value of type uchar (expected digits only, "
+      "with no sign)";
+  const std::string as_int =
+      "' is not written as a value of type int (expected digits after an "
+      "optional sign)";
+  auto faces = [&](const std::string& f) { return ply_problem(kHeader + kVertices + f, "t.ply"); };
+  EXPECT_EQ(faces("3 0 1 2\n+3 0 2 3\n"), "t.ply:15: '+3" + as_uchar);
+  EXPECT_EQ(faces("3 0 1 2\n-0 0 2 3\n"), "t.ply:15: '-0" + as_uchar);
+  EXPECT_EQ(faces("3 0 1 2\n3 0 2 3.0\n"), "t.ply:15: '3.0" + as_int);
+  EXPECT_EQ(faces("3 0 1 2\n3 0 2e0 3\n"), "t.ply:15: '2e0" + as_int);
+  // A signed index with a sign is what assimp's strtol10 reads.
+  EXPECT_EQ(faces("3 +0 1 2\n3 0 -0 3\n"), "");
+  const std::string seed =
+      read_file(fs::path(EVTOL_SOURCE_DIR) / "tests/fuzz/corpus/ply/abort_signed_uchar_count.ply");
+  EXPECT_EQ(ply_problem(seed, "a.ply"), "a.ply:25: '+3" + as_uchar);
+}
+
+// assimp 5.2 reads the count of an element other than vertex, face, tristrips, edge, material or
+// TextureFile from the element's name (its leading digits, else 0). fuzz_surface_ply: a binary
+// file with an element named "8888...verte0x..." (declared 0 items) made assimp allocate 22 GB
+// (tests/fuzz/corpus/ply/oom_element_name_digits.ply); and a well-formed file with an element
+// "color" of 2 items before the vertices made it read the vertices from the colours' lines and
+// abort in its post-processing (tests/fuzz/corpus/ply/abort_unknown_element_first.ply).
+TEST(PlyCheck, ElementsAssimpDoesNotKnowComeLast) {
+  const fs::path dir = fs::path(EVTOL_SOURCE_DIR) / "tests/fuzz/corpus/ply";
+  EXPECT_EQ(
+      ply_problem(read_file(dir / "oom_element_name_digits.ply"), "o.ply")
+          .rfind("o.ply:3: element '8888888888888888888888888888888888888888888888888888verte0x",
+                 0),
+      0u);
+  EXPECT_NE(ply_problem(read_file(dir / "oom_element_name_digits.ply"), "o.ply")
+                .find("': a name that begins with a digit (assimp reads the count of an element "
+                      "other than vertex, face, tristrips, edge, material or TextureFile from "
+                      "its name)"),
+            std::string::npos);
+  const std::string first = read_file(dir / "abort_unknown_element_first.ply");
+  EXPECT_EQ(ply_problem(first, "a.ply"),
+            "a.ply:3: element 'color' (2 items) comes before element 'vertex': assimp reads the "
+            "count of an element other than vertex, face, tristrips, edge, material or "
+            "TextureFile as 0, and so the data after it out of place (expected such an element "
+            "after the others, or none)");
+  // The same element after the faces, or with no items anywhere, is read as declared.
+  std::string last = kHeader;
+  last.replace(last.find("end_header"), 10, "element color 2\nproperty float r\nend_header");
+  EXPECT_EQ(ply_problem(last + kVertices + "3 0 1 2\n3 0 2 3\n9\n8\n", "t.ply"), "");
+  std::string empty = kHeader;
+  empty.replace(empty.find("element vertex"), 14,
+                "element color 0\nproperty float r\nelement vertex");
+  EXPECT_EQ(ply_problem(empty + kVertices + "3 0 1 2\n3 0 2 3\n", "t.ply"), "");
+}
+
 TEST(PlyCheck, BinaryDataAreWalkedAgainstTheFileSize) {
   std::string h = kHeader;
   h.replace(h.find("ascii"), 5, "binary_little_endian");

@@ -93,4 +93,15 @@ TEST(SurfaceHostile, APlyHeaderWithoutEndHeaderIsRefusedNotLeftToHang) {
   EXPECT_EQ(load_error(ok, true), "");
 }
 
+// The fuzz findings whose files assimp 5.2 took down the process with (abort in its
+// post-processing, a 22 GB allocation): each is now a located ConfigError before assimp reads it.
+TEST(SurfaceHostile, PlyFilesThatTookAssimpDownAreLocatedErrors) {
+  const fs::path dir = fs::path(EVTOL_SOURCE_DIR) / "tests/fuzz/corpus/ply";
+  for (const char* name : {"abort_signed_uchar_count.ply", "abort_unknown_element_first.ply",
+                           "oom_element_name_digits.ply"}) {
+    const std::string msg = load_error(dir / name, true);
+    EXPECT_EQ(msg.rfind((dir / name).string() + ":", 0), 0u) << name << ": " << msg;
+  }
+}
+
 }  // namespace
