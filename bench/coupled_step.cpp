@@ -31,6 +31,7 @@
 
 #include "evtol/aero/cfd_model.hpp"
 #include "evtol/body/rigid_body.hpp"
+#include "evtol/config/scenario.hpp"
 #include "evtol/config/vehicle.hpp"
 #include "evtol/core/cpu_clock.hpp"
 #include "evtol/core/error.hpp"
@@ -87,7 +88,7 @@ int main(int argc, char** argv) {
       return pos.size() > k ? std::atof(pos[k].c_str()) : def;
     };
     const int steps = static_cast<int>(arg(2, 2));
-    const double deg = arg(3, 1.5);
+    const double deg = arg(3, config::TimeConfig::kResolvedRotorDegPerStep);
     const double paper_cells = arg(4, 3432668.0);
     const double edge_ratio = arg(5, 3.28);  // 10.5 mm / 3.2 mm
     const double route_s = arg(6, 22.0);

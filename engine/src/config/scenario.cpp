@@ -12,6 +12,14 @@ namespace evtol::config {
 namespace fs = std::filesystem;
 
 namespace {
+
+/// `aero: cfd` with `params.rotors: resolved` (the blades in the grid; aero/factory.cpp reads
+/// the rest of the params).
+bool resolved_rotors(const AeroModelConfig& aero) {
+  if (aero.type != "cfd") return false;
+  const YAML::Node rotors = detail::parse_text(aero.params_yaml)["rotors"];
+  return rotors && rotors.IsScalar() && rotors.Scalar() == "resolved";
+}
 using detail::fmt_num;
 
 PluginRequest read_plugin(MapReader& m, const std::string& key_path) {
@@ -271,15 +279,21 @@ ScenarioConfig load_scenario(const fs::path& file, const std::vector<std::string
     con->finish();
   }
 
+  // time.rotor_deg_per_step: the physical step as degrees of the fastest rotor's turn at its
+  // hover speed (resolved rotors; docs/coupling.md), written back as dt_s.
+  double omega_max = 0.0;
+  for (const auto& rotor : s.vehicle.rotors)
+    omega_max = std::max(omega_max, rotor.omega_hover_rad_s);
+  auto step_of_degrees = [&](double deg) { return deg * (3.141592653589793 / 180.0) / omega_max; };
+  // Resolved blades without a step given take the sweep's step, not dt_s's 1 ms (11.6° of the
+  // Octorotor's rotor, outside the sweep).
+  const bool step_default_in_degrees = resolved_rotors(s.aero) && omega_max > 0.0;
   if (auto time = r.optional_map("time")) {
     bool dt_ok = time->optional("dt_s", s.time.dt_s, Range::positive()) || !time->has("dt_s");
-    // time.rotor_deg_per_step: the physical step as degrees of the fastest rotor's turn at its
-    // hover speed (resolved rotors; docs/coupling.md), written back as dt_s.
+    if (step_default_in_degrees && !time->has("dt_s") && !time->has("rotor_deg_per_step"))
+      s.time.dt_s = step_of_degrees(TimeConfig::kResolvedRotorDegPerStep);
     if (time->has("rotor_deg_per_step")) {
       double deg = 0.0;
-      double omega_max = 0.0;
-      for (const auto& rotor : s.vehicle.rotors)
-        omega_max = std::max(omega_max, rotor.omega_hover_rad_s);
       if (time->optional("rotor_deg_per_step", deg, Range::positive())) {
         if (time->has("dt_s")) {
           time->error("rotor_deg_per_step", "give either dt_s or rotor_deg_per_step, not both");
@@ -288,7 +302,7 @@ ScenarioConfig load_scenario(const fs::path& file, const std::vector<std::string
                       "the vehicle has no rotor with a hover speed (omega_hover_rad_s > 0) to "
                       "take the degrees of");
         } else {
-          s.time.dt_s = deg * (3.141592653589793 / 180.0) / omega_max;
+          s.time.dt_s = step_of_degrees(deg);
           dt_ok = true;
         }
       }
@@ -307,6 +321,8 @@ ScenarioConfig load_scenario(const fs::path& file, const std::vector<std::string
                                       fmt_num(s.time.dt_s) + " s)");
     }
     time->finish();
+  } else if (step_default_in_degrees) {
+    s.time.dt_s = step_of_degrees(TimeConfig::kResolvedRotorDegPerStep);
   }
 
   s.stop.on_route_complete = s.route.has_value() || (is_resolved && r.has("route"));

@@ -335,3 +335,34 @@ TEST(CfdResolvedRotors, TheStepInDegreesOfTheFastestRotor) {
 
 }  // namespace
 }  // namespace evtol::aero
+
+namespace evtol::aero {
+namespace {
+
+// A resolved-rotor scenario that gives neither dt_s nor rotor_deg_per_step steps at the
+// sweep's 1.5° of the fastest rotor; the other models keep dt_s's default.
+TEST(CfdResolvedRotors, WithoutAStepTheResolvedBladesTakeTheSweepsDegrees) {
+  namespace fs = std::filesystem;
+  const fs::path dir = test::fresh_path("rotor_deg_default");
+  fs::create_directories(dir);
+  const fs::path vehicle = fs::path(EVTOL_SOURCE_DIR) / "vehicles" / "octorotor" / "vehicle.yaml";
+  auto load = [&](const std::string& aero, const std::string& time) {
+    std::ofstream(dir / "s.yaml") << "name: t\nvehicle: " << vehicle.string()
+                                  << "\ncontroller: {type: pid_lookahead}\naero: " << aero << time
+                                  << "\nstop: {on_route_complete: false}\n";
+    return config::load_scenario(dir / "s.yaml");
+  };
+  const std::string resolved = "{type: cfd, params: {grid_level: coarse, rotors: resolved}}";
+  const config::ScenarioConfig with_step = load(resolved, "\ntime: {rotor_deg_per_step: 1.5}");
+  EXPECT_NEAR(with_step.time.dt_s, 1.2953e-4, 1e-8);
+  EXPECT_EQ(load(resolved, "").time.dt_s, with_step.time.dt_s);
+  EXPECT_EQ(load(resolved, "\ntime: {t_end_s: 0.5}").time.dt_s, with_step.time.dt_s);
+  EXPECT_EQ(load(resolved, "\ntime: {dt_s: 2.0e-4}").time.dt_s, 2.0e-4);
+  EXPECT_EQ(load("{type: cfd, params: {grid_level: coarse, rotors: actuator}}", "").time.dt_s,
+            1e-3);
+  EXPECT_EQ(load("{type: rpm}", "").time.dt_s, 1e-3);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace evtol::aero

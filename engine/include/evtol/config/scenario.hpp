@@ -43,12 +43,16 @@ struct ConstraintConfig {
 };
 
 struct AeroModelConfig {
-  std::string type = "rpm";      ///< "rpm" (control model) | "cfd" (later issue)
+  std::string type = "rpm";      ///< "rpm" (control model) | "bemt" | "cfd"
   std::string params_yaml = "{}";
   SourceLocation where;
 };
 
 struct TimeConfig {
+  /// Default physical step of `aero: cfd` with `rotors: resolved`, in degrees of the fastest
+  /// rotor's turn at hover speed, when the scenario gives neither dt_s nor rotor_deg_per_step:
+  /// the step kept by the time-step sweep (docs/validation/rotor-time-step.md).
+  static constexpr double kResolvedRotorDegPerStep = 1.5;
   double dt_s = 1e-3;            ///< physical (rigid-body) step
   double control_dt_s = 0.0;     ///< controller period; 0 = every step
   double record_dt_s = 0.002;    ///< time-series period (>= 500 Hz for ride comfort)
