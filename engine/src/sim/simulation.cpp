@@ -416,10 +416,12 @@ struct Simulation::Impl {
     last_checkpoint_wall = wall_start;
     std::unique_ptr<record::CsvTimeSeriesWriter> csv;
     if (writer() && !opt.out_dir.empty() && opt.write_timeseries && scn.output.timeseries) {
-      // Checked every 16 rows: written when 0.5 s of wall time has passed (a slow run's rows
-      // reach the disk as they come) or 1 MB is buffered (a fast run writes in large blocks).
-      csv = std::make_unique<record::CsvTimeSeriesWriter>(opt.out_dir / "timeseries.csv", 16,
-                                                          scn.output.timeseries_digits, 0.5);
+      // Checked every 16 rows (every row for a flow model, whose rows cost seconds each, so a
+      // stopped run's series keeps up with its loads): written when 0.5 s of wall time has
+      // passed (a slow run's rows reach the disk as they come) or 1 MB is buffered (a fast run
+      // writes in large blocks).
+      csv = std::make_unique<record::CsvTimeSeriesWriter>(
+          opt.out_dir / "timeseries.csv", quasi ? 16 : 1, scn.output.timeseries_digits, 0.5);
     }
     recorder.begin(std::move(csv), resumed, resume_csv_bytes, resume_csv_rows);
     if (!resumed) record_row();  // t = 0
