@@ -410,6 +410,16 @@ std::string ply_problem(std::string_view bytes, const std::string& file) {
     }
   }
   if (!have_vertex) return fmt::format("{}: the header declares no 'element vertex'", file);
+  // assimp 5.2 skips a line feed that begins binary data as part of the header's last line, and
+  // reads every value one byte out of place (fuzz_surface_ply: abort in its post-processing;
+  // tests/fuzz/corpus/ply/abort_binary_data_begin_with_lf.ply); tried with ' ', '\t', '\r', '\0',
+  // '\f' as that byte, assimp reads the file as declared.
+  if (*format != Format::kAscii && pos < bytes.size() && bytes[pos] == '\n')
+    return fmt::format(
+        "{}: byte {}: the binary data begin with a line feed (0x0A), which assimp 5.2 skips as "
+        "the header's line end, so it would read every value one byte out of place (expected the "
+        "first item's bytes right after 'end_header' and its line end)",
+        file, pos);
   DataWalker walker(bytes.substr(std::min(pos, bytes.size())), pos, line + 1, *format, file);
   return walker.walk(elements, vertex_count);
 }

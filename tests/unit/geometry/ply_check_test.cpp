@@ -2,6 +2,7 @@
 // and aborts the process on a PLY whose faces name vertices the file does not declare, with an
 // unknown property type (fuzz_surface_ply, tests/fuzz/corpus/ply/abort_malformed_faces.ply);
 // such files are refused with the line (ASCII) or byte (binary) where they go wrong.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -211,6 +212,23 @@ TEST(PlyCheck, ElementsAssimpDoesNotKnowComeLast) {
   empty.replace(empty.find("element vertex"), 14,
                 "element color 0\nproperty float r\nelement vertex");
   EXPECT_EQ(ply_problem(empty + kVertices + "3 0 1 2\n3 0 2 3\n", "t.ply"), "");
+}
+
+// fuzz_surface_ply: binary data whose first byte is a line feed; assimp 5.2 skips it with the
+// header's line end and reads every value a byte out of place (abort in its post-processing).
+TEST(PlyCheck, BinaryDataMayNotBeginWithALineFeed) {
+  const std::string seed = read_file(fs::path(EVTOL_SOURCE_DIR) /
+                                     "tests/fuzz/corpus/ply/abort_binary_data_begin_with_lf.ply");
+  const std::size_t data = seed.find("end_header\n") + 11;
+  EXPECT_EQ(ply_problem(seed, "b.ply"),
+            fmt::format("b.ply: byte {}: the binary data begin with a line feed (0x0A), which "
+                        "assimp 5.2 skips as the header's line end, so it would read every value "
+                        "one byte out of place (expected the first item's bytes right after "
+                        "'end_header' and its line end)",
+                        data));
+  std::string other = seed;
+  other[data] = '\x0b';  // any other first byte: assimp reads it in place
+  EXPECT_EQ(ply_problem(other, "b.ply"), "");
 }
 
 TEST(PlyCheck, BinaryDataAreWalkedAgainstTheFileSize) {
