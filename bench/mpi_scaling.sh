@@ -11,7 +11,8 @@
 # step in the step loop (and of it inside MPI calls), the peak (VmHWM: the whole process, grid
 # reading and partition included) and final resident memory; per run the wall seconds per step of
 # the step loop, the set-up wall time (launch, grid reading, partition, pieces: the run's wall
-# time less the step loop's), and the strong-scaling efficiencies
+# time less the step loop's), the sizes of the rotors' sliding groups (each kept on one rank, so
+# the largest bounds the rank count), and the strong-scaling efficiencies
 #   E_cpu  = T_cpu(1) / (N * max_r T_cpu,r(N))   (the slowest rank: what a quiet machine's wall
 #                                                 time would show; OpenMPI polls while it waits,
 #                                                 so a waiting rank's CPU time counts its wait)
@@ -91,6 +92,8 @@ for n in ranks:
     if base is None: base = (max(cpu), wall)
     cells = s["mesh"]["cells"]
     print(f"ranks {n}: {cells} cells ({cells / n:.0f} a rank), {steps} steps, digest {s['state_digest']}")
+    for line in open(f"{work}/r{n}.log"):  # rank 0's partition: what bounds the rank count
+        if "sliding groups" in line: print("  " + line.split("] ")[-1].strip())
     for r in range(len(cpu)):
         mem = f", peak RSS {peak[r] / 2**20:.0f} MiB" + (f", final RSS {rss[r] / 2**20:.0f} MiB" if rss[r] else "")
         print(f"  rank {r}: {owned[r]} owned + {local[r] - owned[r]} halo, CPU {cpu[r]:.3f} s/step "

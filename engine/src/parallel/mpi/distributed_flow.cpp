@@ -14,6 +14,7 @@
 
 #include "evtol/core/error.hpp"
 #include "evtol/core/io.hpp"
+#include "evtol/core/log.hpp"
 #include "evtol/flow/integrators.hpp"
 #include "evtol/flow/kernels.hpp"
 #include "evtol/record/checkpoint.hpp"
@@ -97,6 +98,16 @@ Partition partition_for_ranks(const mesh::TetMesh& global, const std::filesystem
     // the groups once for the cache key, the graph and the check
     const std::vector<SlidingGroup> groups = sliding_groups(global, layers);
     o.sliding_groups = &groups;
+    if (!groups.empty()) {  // what bounds the rank count of a run with turning rotors
+      const auto [lo, hi] = std::minmax_element(
+          groups.begin(), groups.end(),
+          [](const SlidingGroup& a, const SlidingGroup& b) { return a.cells.size() < b.cells.size(); });
+      log::get("flow")->info(
+          "{} sliding groups of {}-{} cells ({} layers); a rank's share {} cells; they allow at "
+          "most {} ranks",
+          groups.size(), lo->cells.size(), hi->cells.size(), layers, global.n_cells() / n,
+          static_cast<std::size_t>(global.n_cells()) / hi->cells.size());
+    }
     p = cache_file.empty() ? partition_mesh(global, o) : cached_partition(global, o, cache_file);
     require_sliding_whole(global, p, layers, &groups);
   });
