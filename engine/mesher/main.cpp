@@ -513,8 +513,14 @@ DomainMesh mesh_isolated_rotor(const json& job) {
   f::setAsBackgroundMesh(bg);
   gmsh::option::setNumber("Mesh.MeshSizeMax", h_far);
   gmsh::model::mesh::generate(3);
-  DomainMesh dm = extract_current("domain_" + name,
-                                  {{"farfield", outer}, {"wall_" + name, blade_surfaces}});
+  // the bottom end (geo_cylinder's surface 4) on its own: the wake leaves through it, so the
+  // hover solve gives it its own far-field kind (aero::HoverCfdOptions::outflow)
+  const std::vector<int> outflow = {outer[4]};
+  std::vector<int> rest = outer;
+  rest.erase(rest.begin() + 4);
+  DomainMesh dm = extract_current(
+      "domain_" + name,
+      {{"farfield", rest}, {"farfield_outflow", outflow}, {"wall_" + name, blade_surfaces}});
   improve_domain(job, dm);
   gmsh::model::remove();
   dm.seconds = seconds_since(t0);

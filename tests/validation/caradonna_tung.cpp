@@ -52,6 +52,34 @@ TEST(CaradonnaTung, CiGridShortRunGuardsThrustAndPressure) {
   const auto spec = ct::blade_spec();
   const double sigma = spec.blade_count * ct::kChord_m / (M_PI * ct::kRadius_m);
   opt.initial_inflow_ct = aero::bem_hover_ct(sigma, 2.0 * M_PI, spec.pitch_75_rad);
+  {
+    // the far field's bottom end is its own boundary, farfield_outflow (every face on the
+    // plane 5 R below the hub, normal -z), and gets HoverCfdOptions::outflow
+    const int out = grid.mesh.boundary_index("farfield_outflow");
+    ASSERT_GE(out, 0);
+    int n_out = 0;
+    for (std::int32_t b = 0; b < grid.mesh.n_boundary_faces(); ++b) {
+      const std::size_t f = static_cast<std::size_t>(grid.mesh.n_interior_faces + b);
+      const double* x = &grid.mesh.face_centroid[3 * f];
+      const double* S = &grid.mesh.face_area[3 * f];
+      const bool bottom = std::abs(x[2] + sizing.farfield_below_m) < 1e-6 * ct::kRadius_m &&
+                          S[2] < -0.999999 * std::sqrt(S[0] * S[0] + S[1] * S[1] + S[2] * S[2]);
+      if (grid.mesh.boundary_face_tag[b] == out) {
+        ++n_out;
+        EXPECT_TRUE(bottom) << "boundary face " << b;
+      } else {
+        EXPECT_FALSE(bottom) << "boundary face " << b;
+      }
+    }
+    EXPECT_GT(n_out, 50);
+    auto o = opt;
+    o.farfield = flow::BcType::farfield;
+    o.outflow = flow::BcType::pressure_farfield;
+    const auto bcs = aero::hover_boundaries(grid.mesh, o);
+    EXPECT_EQ(bcs[static_cast<std::size_t>(out)].type, flow::BcType::pressure_farfield);
+    EXPECT_EQ(bcs[static_cast<std::size_t>(grid.mesh.boundary_index("farfield"))].type,
+              flow::BcType::farfield);
+  }
   const auto res = aero::solve_hover(grid.mesh, opt);
   std::printf(
       "ci grid: %d cells; after %d iterations C_T = %.6f, C_Q = %.7f, FM = %.3f, %.3f s per "

@@ -36,6 +36,8 @@ void check_rotor_options(const HoverCfdOptions& o) {
                       o.air_density_kg_m3, o.air_pressure_Pa));
   require(o.farfield == flow::BcType::farfield || o.farfield == flow::BcType::pressure_farfield,
           "farfield", "the far field must be farfield or pressure_farfield");
+  require(o.outflow == flow::BcType::farfield || o.outflow == flow::BcType::pressure_farfield,
+          "outflow", "the outflow far field must be farfield or pressure_farfield");
 }
 
 namespace {
@@ -91,7 +93,8 @@ std::vector<flow::BoundaryCondition> hover_boundaries(const mesh::TetMesh& grid,
     if (static_cast<int>(t) == tag) {
       bcs[t].type = flow::BcType::slip_wall;
     } else {
-      bcs[t].type = opt.farfield;  // still air (absolute frame)
+      // still air (absolute frame)
+      bcs[t].type = grid.boundary_names[t] == "farfield_outflow" ? opt.outflow : opt.farfield;
       bcs[t].rho = opt.air_density_kg_m3;
       bcs[t].p = opt.air_pressure_Pa;
     }
@@ -131,7 +134,8 @@ HoverLoads integrate_hover_loads(const mesh::TetMesh& g, const std::vector<doubl
 }
 
 HoverCfdResult solve_hover(const mesh::TetMesh& grid, const HoverCfdOptions& opt,
-                           const std::function<void(const HoverSample&)>& on_sample) {
+                           const std::function<void(const HoverSample&)>& on_sample,
+                           const HoverObserver& on_iteration) {
   check_steady_options(opt);
   if (opt.threads > 0) flow::set_num_threads(opt.threads);
   flow::EulerSolver s(grid, opt.scheme, hover_boundaries(grid, opt));
@@ -161,6 +165,7 @@ HoverCfdResult solve_hover(const mesh::TetMesh& grid, const HoverCfdOptions& opt
   for (int it = 1; it <= opt.iterations; ++it) {
     const flow::StepInfo info = s.step(t);
     res.iterations = it;
+    if (on_iteration) on_iteration(it, s);
     const bool late = opt.max_wall_s > 0 && seconds() > opt.max_wall_s;
     if (it % opt.report_every != 0 && it != opt.iterations && !late) continue;
     hover_wall_pressures(s, opt.wall, res.wall_pressure_Pa);

@@ -27,7 +27,7 @@ using nlohmann::json;
 namespace {
 
 /// Bump when the isolated-rotor job or its sizes change in a way that invalidates cached grids.
-constexpr const char* kRotorGridFormat = "evtolsim-rotor-grid-v3";
+constexpr const char* kRotorGridFormat = "evtolsim-rotor-grid-v4";  // v4: farfield_outflow
 
 void fnv1a(std::uint64_t& h, std::string_view bytes) { h = record::fnv1a64(bytes, h); }
 

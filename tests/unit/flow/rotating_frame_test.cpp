@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <vector>
 
@@ -156,4 +157,73 @@ TEST(RotatingFrame, RefusesAGridThatAlreadyMoves) {
   s.set_motion(&still);
   RotatingFrame frame({0.0, 0.0, 1.0}, {0.0, 0.0, 0.0});
   EXPECT_THROW(frame.attach(s), std::logic_error);
+}
+
+namespace {
+
+/// A columnar vortex about the rotation axis, u_theta = V0 (r/rc) exp((1 - r^2/rc^2)/2) with the
+/// radial equilibrium p = p_inf - rho V0^2 e exp(-r^2/rc^2) / 2 (constant density): a steady
+/// Euler solution, axisymmetric, so steady in a frame turning about its axis too (absolute
+/// velocity formulation: flux relative to the turning faces plus the source -Omega x rho u).
+/// Returns the discrete steady residual of the exact state, RMS over the cells inside r < 3 rc
+/// of |R_momentum| / V over rho V0^2 / rc (the truncation error of the steady operator), with
+/// the frame turning at omega (0: fixed grid).
+double vortex_truncation(double omega) {
+  mesh::BoxSpec b;
+  for (int d = 0; d < 3; ++d) {
+    b.lo[d] = -1.0;
+    b.hi[d] = 1.0;
+    b.n[d] = 10;
+  }
+  b.perturb = 0.25;
+  b.seed = 7;
+  const mesh::TetMesh m = mesh::build_tet_mesh(mesh::make_box_tets(b), "vortex box");
+  const double rho = 1.2, p_inf = 101325.0, V0 = 30.0, rc = 0.25;
+  std::vector<BoundaryCondition> bcs(m.boundary_names.size());
+  for (std::size_t t = 0; t < bcs.size(); ++t) {
+    // slip walls normal to the axis (the rotation slides along them), far field on the sides
+    const bool ends = m.boundary_names[t] == "zmin" || m.boundary_names[t] == "zmax";
+    bcs[t].type = ends ? BcType::slip_wall : BcType::farfield;
+    bcs[t].rho = rho;
+    bcs[t].p = p_inf;
+  }
+  EulerSolver s(m, SchemeOptions{}, bcs);
+  s.set_primitive([&](const double* x, double* w) {
+    const double r2 = (x[0] * x[0] + x[1] * x[1]) / (rc * rc);
+    const double k = V0 / rc * std::exp(0.5 * (1.0 - r2));  // u_theta / r
+    w[0] = rho;
+    w[1] = -k * x[1];
+    w[2] = k * x[0];
+    w[3] = 0.0;
+    w[4] = p_inf - 0.5 * rho * V0 * V0 * std::exp(1.0 - r2);
+  });
+  RotatingFrame frame({0.0, 0.0, omega}, {0.0, 0.0, 0.0});
+  if (omega != 0.0) frame.attach(s);
+  std::vector<double> R(s.q().size());
+  s.residual(s.q().data(), R.data());
+  double sum = 0.0;
+  int n = 0;
+  for (int c = 0; c < m.n_cells(); ++c) {
+    const double* x = &m.cell_centroid[3 * static_cast<std::size_t>(c)];
+    if (std::hypot(x[0], x[1]) > 3.0 * rc) continue;
+    const double V = m.cell_volume[static_cast<std::size_t>(c)];
+    for (int k = 1; k <= 3; ++k) sum += std::pow(R[StateLayout::at(c, k)] / V, 2);
+    ++n;
+  }
+  return std::sqrt(sum / n) / (rho * V0 * V0 / rc);
+}
+
+}  // namespace
+
+TEST(RotatingFrame, AxisymmetricVortexIsAsSteadyAsOnAFixedGrid) {
+  // A non-uniform steady state: the source must balance the flux of the turning faces. At
+  // 300 rad/s the box's corners move at 424 m/s (M 1.25; the rotor grid's far field: M 1.76),
+  // the vortex core (r = rc) at 75 m/s against its own 30 m/s; a source inconsistent with the
+  // flux (wrong sign, relative instead of absolute velocity) leaves a residual of order
+  // rho Omega V0 ~ rho V0^2 / rc * 2.5 instead of the scheme's truncation error.
+  const double fixed = vortex_truncation(0.0), turning = vortex_truncation(300.0);
+  std::printf("vortex: steady residual %.4g (fixed grid), %.4g (turning at 300 rad/s)\n", fixed,
+              turning);
+  EXPECT_LT(turning, 2.0 * fixed);
+  EXPECT_GT(fixed, 0.0);
 }

@@ -32,6 +32,10 @@ struct HoverCfdOptions {
   /// recirculates, so C_T falls without end; kept for comparison,
   /// docs/validation/caradonna-tung.md).
   flow::BcType farfield = flow::BcType::pressure_farfield;
+  /// The kind of the far field's bottom end `farfield_outflow` (mesh/rotor_grid.hpp), through
+  /// which the wake leaves; `farfield` then holds for the side and top only. A grid without that
+  /// boundary gives every far-field face `farfield`.
+  flow::BcType outflow = flow::BcType::pressure_farfield;
   /// Local time steps capped at this multiple of the smallest (0: no cap; TimeOptions).
   double local_dt_max_ratio = 0.0;
   /// The flow scheme: the default, with Venkatakrishnan's threshold capped at half the local
@@ -83,12 +87,18 @@ struct HoverCfdResult {
   std::vector<double> wall_pressure_Pa;  ///< per boundary face (boundary-local); 0 off the wall
 };
 
+/// Called after every pseudo-time iteration with the solver in its state after it (field
+/// diagnostics: probes, regional averages, dumps; bench/caradonna_tung.cpp --probes).
+using HoverObserver = std::function<void(int iteration, const flow::EulerSolver& solver)>;
+
 /// Solves the hover of the rotor on `grid` (isolated-rotor grid: the wall boundary `wall`, every
 /// other boundary a characteristic far field in still air). on_sample (if set) gets every
-/// history sample as it is taken (for CSV written as it goes). Throws ConfigError for bad
-/// options or a grid without the wall, PhysicsError if the state breaks down.
+/// history sample as it is taken (for CSV written as it goes), on_iteration (if set) the solver
+/// after every iteration. Throws ConfigError for bad options or a grid without the wall,
+/// PhysicsError if the state breaks down.
 HoverCfdResult solve_hover(const mesh::TetMesh& grid, const HoverCfdOptions& opt,
-                           const std::function<void(const HoverSample&)>& on_sample = {});
+                           const std::function<void(const HoverSample&)>& on_sample = {},
+                           const HoverObserver& on_iteration = {});
 
 /// Checks the options every isolated-rotor solve needs (speed, spin, radius, air, far-field
 /// kind); throws ConfigError naming the key. solve_hover checks its steady options besides.

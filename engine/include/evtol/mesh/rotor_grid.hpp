@@ -71,9 +71,10 @@ struct IsolatedRotorGrid {
 
 /// Makes (or reuses: same hash in dir/mesh_report.json) the grid of an isolated rotor whose
 /// closed blade surfaces are given in the rotor frame. The wall boundary is wall_<name>, the far
-/// field `farfield`, the domain domain_<name>. Throws ConfigError for a blade that is not
-/// closed or reaches outside the disk region, RuntimeError if meshing fails or the grid has
-/// inverted, degenerate or sliver cells.
+/// field `farfield` (the cylinder's side and top) and `farfield_outflow` (its bottom end, below
+/// the rotor: the wake leaves through it), the domain domain_<name>. Throws ConfigError for a blade
+/// that is not closed or reaches outside the disk region, RuntimeError if meshing fails or the grid
+/// has inverted, degenerate or sliver cells.
 IsolatedRotorGrid isolated_rotor_grid(const std::vector<geometry::SurfaceMesh>& blades_rotor_frame,
                                       double radius_m, const IsolatedRotorSizing& sizing,
                                       const std::filesystem::path& dir,
