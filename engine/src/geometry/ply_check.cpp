@@ -300,7 +300,12 @@ std::string ply_problem(std::string_view bytes, const std::string& file) {
       break;
     }
     if (key == "format") {
-      if (w.size() != 3 ||
+      // One format line, version 1.0 (Bourke 1994): of "format binary_little_endian 1ply" then
+      // "format ascii 1.0" the walk took the last and assimp 5.2 the first, and it read ASCII
+      // data as binary and crashed (fuzz_surface_ply: SEGV in its post-processing;
+      // tests/fuzz/corpus/ply/segv_two_format_lines.ply).
+      if (format) return at(line, "a second 'format' line");
+      if (w.size() != 3 || w[2] != "1.0" ||
           (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian"))
         return at(line, "expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
       format = w[1] == "ascii"                  ? Format::kAscii

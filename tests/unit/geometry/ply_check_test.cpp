@@ -231,6 +231,19 @@ TEST(PlyCheck, BinaryDataMayNotBeginWithALineFeed) {
   EXPECT_EQ(ply_problem(other, "b.ply"), "");
 }
 
+// fuzz_surface_ply: "format binary_little_endian 1ply" then "format ascii 1.0"; the walk took
+// the second, assimp 5.2 the first, and it crashed (SEGV) reading the ASCII data as binary.
+TEST(PlyCheck, OneFormatLineOfVersionOnePointZero) {
+  const std::string seed =
+      read_file(fs::path(EVTOL_SOURCE_DIR) / "tests/fuzz/corpus/ply/segv_two_format_lines.ply");
+  EXPECT_EQ(ply_problem(seed, "s.ply"),
+            "s.ply:2: expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+  std::string twice = kHeader;
+  twice.replace(twice.find("element vertex"), 0, "format ascii 1.0\n");
+  EXPECT_EQ(ply_problem(twice + kVertices + "3 0 1 2\n3 0 2 3\n", "t.ply"),
+            "t.ply:3: a second 'format' line");
+}
+
 TEST(PlyCheck, BinaryDataAreWalkedAgainstTheFileSize) {
   std::string h = kHeader;
   h.replace(h.find("ascii"), 5, "binary_little_endian");

@@ -98,7 +98,8 @@ TEST(SurfaceHostile, APlyHeaderWithoutEndHeaderIsRefusedNotLeftToHang) {
 TEST(SurfaceHostile, PlyFilesThatTookAssimpDownAreLocatedErrors) {
   const fs::path dir = fs::path(EVTOL_SOURCE_DIR) / "tests/fuzz/corpus/ply";
   for (const char* name : {"abort_signed_uchar_count.ply", "abort_unknown_element_first.ply",
-                           "abort_binary_data_begin_with_lf.ply", "oom_element_name_digits.ply"}) {
+                           "abort_binary_data_begin_with_lf.ply", "segv_two_format_lines.ply",
+                           "oom_element_name_digits.ply"}) {
     const std::string msg = load_error(dir / name, true);
     EXPECT_EQ(msg.rfind((dir / name).string() + ":", 0), 0u) << name << ": " << msg;
   }
