@@ -14,13 +14,14 @@
 set -euo pipefail
 # The physical step and the flow's settings as measured in docs/actuator-disk.md "Inner solver
 # at the flight's step": first-order fluxes (the second-order residual's Newton iterations do not
-# converge at these steps), Crank–Nicolson solved by Newton–Krylov (GMRES(10), LU-SGS
-# preconditioned) with the far-field branches frozen from the first iterate, every step to a
+# converge at these steps), Crank–Nicolson solved by Newton–Krylov (GMRES(10), preconditioned
+# by LU-SGS sweeps on the first-order Roe flux's Jacobian, no pseudo-time term: docs/actuator-
+# disk.md "Cost") with the far-field branches frozen from the first iterate, every step to a
 # density-residual drop of 1e-3 (at most 30 Newton steps; a step that misses it is logged and
 # counted).
 dt=0.01
 params="flow_step: cn_lusgs, scheme: {order: 1}, inner_krylov: 10, krylov_tol: 0.05, \
-freeze_switches_at: 1, pseudo_cfl: 10, inner_drop: 1e-3, inner_max: 30"
+krylov_preconditioner: roe, freeze_switches_at: 1, pseudo_cfl: 0, inner_drop: 1e-3, inner_max: 30"
 level_of() { if [ "$1" = dodecarotor ]; then echo coarse; else echo disk; fi; }
 case "${1:-}" in
   --params) echo "$params"; exit 0 ;;

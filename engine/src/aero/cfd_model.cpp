@@ -353,6 +353,7 @@ void CfdModel::advance(const StepMotion& m, AeroLoads& out) {
   to.freeze_limiter = params_.freeze_limiter;
   to.krylov_dim = params_.inner_krylov;
   to.krylov_tol = params_.krylov_tol;
+  to.krylov_preconditioner = params_.krylov_preconditioner;
   to.dt = m.dt_s / n;
   const double t_flow = core::cpu_seconds();
   const double interfaces_before = cost_.interfaces_s;

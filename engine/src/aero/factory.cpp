@@ -169,6 +169,11 @@ std::unique_ptr<AeroModel> make_model(const config::AeroModelConfig& aero,
           p.flow_step != CfdFlowStep::cn_lusgs)
         r.error("inner_krylov", "applies only with flow_step: cn_lusgs");
       r.optional("krylov_tol", p.krylov_tol, config::Range::closed(1e-6, 0.9));
+      std::string pc = "rusanov";
+      if (r.optional_enum("krylov_preconditioner", pc, {"rusanov", "roe"}) && p.inner_krylov <= 0)
+        r.error("krylov_preconditioner", "applies only with inner_krylov > 0");
+      p.krylov_preconditioner = pc == "roe" ? flow::KrylovPreconditioner::roe
+                                            : flow::KrylovPreconditioner::rusanov;
       if (auto sm = r.optional_map("scheme")) flow::read_scheme_options(*sm, p.scheme);
       r.optional("snapshot_every_steps", p.snapshot_every_steps, config::Range::non_negative());
       r.optional_enum("step_check", step_check, {"error", "warn"});

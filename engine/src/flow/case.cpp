@@ -227,6 +227,12 @@ Case read_case(const config::YamlDocument& doc, DiagnosticList& diags) {
           c.time.inner_solver != InnerSolver::lu_sgs)
         in->error("krylov", "applies only with solver: lu_sgs");
       in->optional("krylov_tol", c.time.krylov_tol, Range::closed(1e-6, 0.9));
+      std::string pc = "rusanov";
+      if (in->optional_enum("krylov_preconditioner", pc, {"rusanov", "roe"}) &&
+          c.time.krylov_dim <= 0)
+        in->error("krylov_preconditioner", "applies only with krylov > 0");
+      c.time.krylov_preconditioner =
+          pc == "roe" ? KrylovPreconditioner::roe : KrylovPreconditioner::rusanov;
       in->finish();
     }
     t.finish();

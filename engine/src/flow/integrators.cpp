@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 
+#include "evtol/core/error.hpp"
 #include "evtol/flow/euler.hpp"
 #include "evtol/flow/kernels.hpp"
 #include "evtol/flow/rrk.hpp"
@@ -82,6 +84,49 @@ void flux_jacobian_product(const double* w, const double* n, double vg, double g
   dF[2] = dq[2] * U + u1 * rdU + dp * n[1] - vg * dq[2];
   dF[3] = dq[3] * U + u2 * rdU + dp * n[2] - vg * dq[3];
   dF[4] = (dq[4] + dp) * U + H * rdU - vg * dq[4];
+}
+
+/// In place inverse of the 5 x 5 row-major matrix a (Gauss-Jordan, partial pivoting); false if
+/// it is singular.
+bool invert5(double* a) {
+  double inv[kNv * kNv] = {};
+  for (int i = 0; i < kNv; ++i) inv[i * kNv + i] = 1.0;
+  for (int col = 0; col < kNv; ++col) {
+    int piv = col;
+    for (int r = col + 1; r < kNv; ++r)
+      if (std::abs(a[r * kNv + col]) > std::abs(a[piv * kNv + col])) piv = r;
+    if (!(std::abs(a[piv * kNv + col]) > 0)) return false;
+    if (piv != col)
+      for (int k = 0; k < kNv; ++k) {
+        std::swap(a[piv * kNv + k], a[col * kNv + k]);
+        std::swap(inv[piv * kNv + k], inv[col * kNv + k]);
+      }
+    const double d = 1.0 / a[col * kNv + col];
+    for (int k = 0; k < kNv; ++k) {
+      a[col * kNv + k] *= d;
+      inv[col * kNv + k] *= d;
+    }
+    for (int r = 0; r < kNv; ++r) {
+      if (r == col) continue;
+      const double f = a[r * kNv + col];
+      if (f == 0.0) continue;
+      for (int k = 0; k < kNv; ++k) {
+        a[r * kNv + k] -= f * a[col * kNv + k];
+        inv[r * kNv + k] -= f * inv[col * kNv + k];
+      }
+    }
+  }
+  std::copy(inv, inv + kNv * kNv, a);
+  return true;
+}
+
+/// out += B x for a 5 x 5 row-major block (stored in single precision: a preconditioner's).
+inline void block_product(const float* B, const double* x, double* out) {
+  for (int v = 0; v < kNv; ++v) {
+    double d = 0;
+    for (int e = 0; e < kNv; ++e) d += B[v * kNv + e] * x[e];
+    out[v] += d;
+  }
 }
 
 /// The switch mode of a step's residual evaluations (TimeOptions::freeze_switches_at and
@@ -340,6 +385,82 @@ void CrankNicolsonLuSgsIntegrator::build_colours(const EulerSolver& s) {
   for (int c = 0; c < nc; ++c) colour_cells_[sz(fill[sz(colour_[sz(c)])]++)] = c;
 }
 
+void CrankNicolsonLuSgsIntegrator::build_roe_blocks(const EulerSolver& s, const double* q,
+                                                    const double* wq, const double* rf,
+                                                    double dt, double inv_cfl, const double* h) {
+  // The CN Jacobian V/dt + (1/2) dR/dq of the first-order residual R_c = sum_f F(q_c, q_j) |S_f|
+  // (out of c): diagonal block V/dt + Lambda/CFL_tau + (1/2) sum_f dF/dq_c |S|, off-diagonal
+  // block (1/2) dF/dq_j |S| per face slot, dF/dq by forward differences of the residual's Roe
+  // flux (entropy fix and low-Mach correction included) at the iterate, steps h per variable.
+  // Boundary faces (walls, far field: their ghosts depend on q_c) keep the Rusanov splitting
+  // (1/4)(A_c |S| + r_f) of the scalar sweeps.
+  const GeometryView& g = s.geometry().view();
+  const int nc = s.n_cells();
+  const double gam = s.scheme().gamma;
+  const RoeDissipation fix(s.scheme().entropy_fix, s.scheme().low_mach);
+  blocks_.resize(sz(nc) * 4 * kBlock);
+  dinv_.resize(sz(nc) * kBlock);
+  float* off = blocks_.data();
+  float* dinv = dinv_.data();
+  const double* vol = g.cell_volume;
+  int singular = -1;
+  // stored in sweep order (position i of the colour-ordered cells), so that the sweeps stream
+  // through the blocks
+#pragma omp parallel for schedule(static) reduction(max : singular)
+  for (int i = 0; i < nc; ++i) {
+    const std::int32_t c = colour_cells_[sz(i)];
+    double D[kBlock];
+    double lam = 0;
+    for (int k = 0; k < 4; ++k) lam += rf[g.cell_face[4 * static_cast<std::int64_t>(c) + k]];
+    for (size_t e = 0; e < kBlock; ++e) D[e] = 0.0;
+    for (int v = 0; v < kNv; ++v) D[v * kNv + v] = vol[c] / dt + lam * inv_cfl;
+    const double* qc = q + StateLayout::at(c, 0);
+    const double* wc = wq + StateLayout::at(c, 0);
+    for (int k = 0; k < 4; ++k) {
+      const std::int64_t ck = 4 * static_cast<std::int64_t>(c) + k;
+      const std::int32_t nb = g.cell_nbr[ck];
+      const std::int32_t f = g.cell_face[ck];
+      const double sg = g.cell_face_sign[ck];
+      const double* S = g.face_area + VectorLayout::at(f, 0);
+      const double m = g.face_mag[f];
+      const double n[3] = {sg * S[0] / m, sg * S[1] / m, sg * S[2] / m};
+      const double vg = sg * g.face_vg[f];
+      if (nb < 0) {
+        for (int e = 0; e < kNv; ++e) {  // column e: the product with the unit vector e
+          double u[kNv] = {0, 0, 0, 0, 0}, au[kNv];
+          u[e] = 1.0;
+          flux_jacobian_product(wc, n, vg, gam, u, au);
+          for (int v = 0; v < kNv; ++v)
+            D[v * kNv + e] += 0.25 * (au[v] * m + (v == e ? rf[f] : 0.0));
+        }
+        continue;
+      }
+      const double* qj = q + StateLayout::at(nb, 0);
+      const double* wj = wq + StateLayout::at(nb, 0);
+      double F0[kNv], F1[kNv], qp[kNv], wp[kNv];
+      roe_flux(wc, wj, n, vg, gam, fix, F0);
+      float* B = off + (4 * sz(i) + sz(k)) * kBlock;
+      for (int e = 0; e < kNv; ++e) {
+        for (int v = 0; v < kNv; ++v) qp[v] = qc[v] + (v == e ? h[e] : 0.0);
+        cons_to_prim(qp, gam, wp);
+        roe_flux(wp, wj, n, vg, gam, fix, F1);
+        for (int v = 0; v < kNv; ++v) D[v * kNv + e] += 0.5 * m * (F1[v] - F0[v]) / h[e];
+        for (int v = 0; v < kNv; ++v) qp[v] = qj[v] + (v == e ? h[e] : 0.0);
+        cons_to_prim(qp, gam, wp);
+        roe_flux(wc, wp, n, vg, gam, fix, F1);
+        for (int v = 0; v < kNv; ++v)
+          B[v * kNv + e] = static_cast<float>(0.5 * m * (F1[v] - F0[v]) / h[e]);
+      }
+    }
+    if (!invert5(D)) singular = std::max(singular, c);
+    for (size_t e = 0; e < kBlock; ++e) dinv[sz(i) * kBlock + e] = static_cast<float>(D[e]);
+  }
+  if (singular >= 0)
+    throw PhysicsError(
+        "CN + LU-SGS: the Roe preconditioner's diagonal block of cell " + std::to_string(singular) +
+        " is singular (krylov_preconditioner: rusanov does not need it)");
+}
+
 StepInfo CrankNicolsonLuSgsIntegrator::step(EulerSolver& s, const TimeOptions& opt) {
   // R*(q) = V (q - q^n)/dt + (R(q^n) + R(q))/2 (physics-reference §2.5); each inner iteration
   // solves (D + L) D^-1 (D + U) dq = -R*(q) [Jameson & Yoon 1987] and sets q += dq, with
@@ -446,6 +567,26 @@ StepInfo CrankNicolsonLuSgsIntegrator::step(EulerSolver& s, const TimeOptions& o
       for (int k = 0; k < 4; ++k) lam += rf[g.cell_face[4 * static_cast<std::int64_t>(c) + k]];
       diag[c] = vol[c] / dt + lam * (inv_cfl + 0.25);
     }
+    const bool roe_pc =
+        opt.krylov_dim > 0 && opt.krylov_preconditioner == KrylovPreconditioner::roe;
+    if (roe_pc && it == 0) {
+      double h[kNv];  // difference steps: 1e-7 of q^n's mean scales
+      for (int v = 0; v < kNv; ++v) h[v] = 1e-7 / sc[v];
+      build_roe_blocks(s, q, wq, rf, dt, inv_cfl, h);
+    }
+    const float* roe_off = blocks_.data();
+    const float* roe_dinv = dinv_.data();
+    // the Roe blocks' products with dq_j over the `lower` (or upper) neighbours of cell c
+    auto offdiag_roe = [&](std::int32_t c, std::int32_t i, bool lower, double* out) {
+      for (int v = 0; v < kNv; ++v) out[v] = 0.0;
+      const std::int32_t cc = col[c];
+      for (int k = 0; k < 4; ++k) {
+        const std::int64_t ck = 4 * static_cast<std::int64_t>(c) + k;
+        const std::int32_t nb = g.cell_nbr[ck];
+        if (nb < 0 || (lower ? col[nb] >= cc : col[nb] <= cc)) continue;
+        block_product(roe_off + (4 * sz(i) + sz(k)) * kBlock, dq + StateLayout::at(nb, 0), out);
+      }
+    };
     // sum over the neighbours j of cell c on the `lower` (or upper) side of (1/4)(dF_j - r dq_j);
     // dF_j the flux change F(q_j + dq_j) - F(q_j) (linear: the flux Jacobian's A_j dq_j)
     auto offdiag = [&](std::int32_t c, bool lower, bool linear, double* out) {
@@ -489,6 +630,14 @@ StepInfo CrankNicolsonLuSgsIntegrator::step(EulerSolver& s, const TimeOptions& o
         for (std::int32_t i = b; i < e; ++i) {
           const std::int32_t c = cells[i];
           double o[kNv];
+          if (roe_pc && linear) {
+            offdiag_roe(c, i, true, o);
+            double r[kNv], d[kNv] = {0, 0, 0, 0, 0};
+            for (int v = 0; v < kNv; ++v) r[v] = -(rhs[StateLayout::at(c, v)] + o[v]);
+            block_product(roe_dinv + sz(i) * kBlock, r, d);
+            for (int v = 0; v < kNv; ++v) dq[StateLayout::at(c, v)] = d[v];
+            continue;
+          }
           offdiag(c, true, linear, o);
           const double id = 1.0 / diag[c];
           for (int v = 0; v < kNv; ++v)
@@ -502,6 +651,13 @@ StepInfo CrankNicolsonLuSgsIntegrator::step(EulerSolver& s, const TimeOptions& o
         for (std::int32_t i = b; i < e; ++i) {
           const std::int32_t c = cells[i];
           double o[kNv];
+          if (roe_pc && linear) {
+            offdiag_roe(c, i, false, o);
+            double d[kNv] = {0, 0, 0, 0, 0};
+            block_product(roe_dinv + sz(i) * kBlock, o, d);
+            for (int v = 0; v < kNv; ++v) dq[StateLayout::at(c, v)] -= d[v];
+            continue;
+          }
           offdiag(c, false, linear, o);
           const double id = 1.0 / diag[c];
           for (int v = 0; v < kNv; ++v) dq[StateLayout::at(c, v)] -= o[v] * id;

@@ -267,14 +267,19 @@ TEST(ActuatorDisk, GridsAndParamsItCannotTakeAreRefusedByName) {
   for (const char* bad : {"{grid: x.msh, rotors: actuator, freeze_switches_at: 2}",
                           "{grid: x.msh, rotors: actuator, flow_step: cn_lusgs, freeze_limiter: "
                           "true}",
-                          "{grid: x.msh, rotors: actuator, flow_step: cn_rrk, inner_krylov: 5}"}) {
+                          "{grid: x.msh, rotors: actuator, flow_step: cn_rrk, inner_krylov: 5}",
+                          "{grid: x.msh, rotors: actuator, flow_step: cn_lusgs, "
+                          "krylov_preconditioner: roe}",
+                          "{grid: x.msh, rotors: actuator, flow_step: cn_lusgs, inner_krylov: 5, "
+                          "krylov_preconditioner: ilu}"}) {
     a.params_yaml = bad;
     try {
       make_aero_model(a, v);
       FAIL() << bad;
     } catch (const ConfigError& e) {
       EXPECT_THAT(e.what(), testing::AnyOf(HasSubstr("freeze_switches_at"),
-                                           HasSubstr("freeze_limiter"), HasSubstr("inner_krylov")))
+                                           HasSubstr("freeze_limiter"), HasSubstr("inner_krylov"),
+                                           HasSubstr("krylov_preconditioner")))
           << bad;
     }
   }

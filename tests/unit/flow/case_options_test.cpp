@@ -57,8 +57,15 @@ TEST(FlowCase, LowMachAndInnerSolverOptions) {
               HasSubstr("time.inner.cfl"));
   // frozen switches and Newton-Krylov: LU-SGS only, freeze_limiter needs the iterate
   EXPECT_EQ(check("time: {integrator: crank_nicolson_rrk, max_steps: 2, inner: {solver: lu_sgs, "
-                  "freeze_switches_at: 2, freeze_limiter: true, krylov: 10, krylov_tol: 0.1}}\n"),
+                  "freeze_switches_at: 2, freeze_limiter: true, krylov: 10, krylov_tol: 0.1, "
+                  "krylov_preconditioner: roe}}\n"),
             "");
+  EXPECT_THAT(check("time: {integrator: crank_nicolson_rrk, max_steps: 2, inner: {solver: lu_sgs, "
+                    "krylov_preconditioner: roe}}\n"),
+              HasSubstr("time.inner.krylov_preconditioner: applies only with krylov > 0"));
+  EXPECT_THAT(check("time: {integrator: crank_nicolson_rrk, max_steps: 2, inner: {solver: lu_sgs, "
+                    "krylov: 4, krylov_preconditioner: jacobi}}\n"),
+              HasSubstr("time.inner.krylov_preconditioner"));
   EXPECT_THAT(check("time: {integrator: crank_nicolson_rrk, max_steps: 2, inner: {solver: rrk, "
                     "freeze_switches_at: 2}}\n"),
               HasSubstr("time.inner.freeze_switches_at"));

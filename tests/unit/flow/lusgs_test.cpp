@@ -25,7 +25,9 @@ std::vector<double> run(const mesh::TetMesh& m, InnerSolver inner, double drop, 
                         bool require_converged = true, Limiter limiter = Limiter::none,
                         int freeze_at = -1, double* worst_drop = nullptr, double v_inf = 0.1,
                         bool freeze_limiter = false, int krylov = 0,
-                        double venkat_range = SchemeOptions{}.venkat_range) {
+                        double venkat_range = SchemeOptions{}.venkat_range,
+                        KrylovPreconditioner pc = KrylovPreconditioner::rusanov,
+                        double* mean_krylov = nullptr) {
   std::vector<BoundaryCondition> bcs(m.boundary_names.size());
   for (std::size_t i = 0; i < bcs.size(); ++i) {
     if (m.boundary_names[i] == "xmin" || m.boundary_names[i] == "xmax") {
@@ -60,7 +62,8 @@ std::vector<double> run(const mesh::TetMesh& m, InnerSolver inner, double drop, 
   to.freeze_switches_at = freeze_at;
   to.freeze_limiter = freeze_limiter;
   to.krylov_dim = krylov;
-  double its = 0;
+  to.krylov_preconditioner = pc;
+  double its = 0, kits = 0;
   if (worst_drop) *worst_drop = 0;
   for (int i = 0; i < steps; ++i) {
     const StepInfo in = s.step(to);
@@ -68,11 +71,13 @@ std::vector<double> run(const mesh::TetMesh& m, InnerSolver inner, double drop, 
       EXPECT_LT(in.residual_drop, drop) << "step " << i << " did not converge";
     }
     its += in.inner_iterations;
+    kits += in.krylov_iterations;
     if (worst_drop) *worst_drop = std::max(*worst_drop, in.residual_drop);
   }
   EXPECT_EQ(s.switch_mode(), SwitchMode::live);  // the step leaves the switches live
   EXPECT_EQ(s.limiter_mode(), SwitchMode::live);
   if (mean_it) *mean_it = its / steps;
+  if (mean_krylov) *mean_krylov = kits / steps;
   return s.q();
 }
 }  // namespace
@@ -206,20 +211,49 @@ TEST(CrankNicolsonLuSgs, NewtonKrylovMatchesConvergedLuSgs) {
   EXPECT_LT(it_nk, 0.5 * it_lu);
 }
 
+// The Roe preconditioner (the first-order Roe flux's own Jacobian in the sweeps, 5 x 5 blocks)
+// changes only the path: converged tightly, Newton-Krylov gives the state it gives with the
+// Rusanov sweeps, and in fewer GMRES iterations, the sweeps now damping the slow (convective)
+// waves by their own speed |U| rather than by |U| + c. The far-field branches are frozen at q^n
+// (iterate 0), the same for both: frozen at iterate 1 they are those of each solver's own first
+// Newton iterate, a few faces differ, and so does the discrete problem (measured: 1.6e-2).
+TEST(CrankNicolsonLuSgs, RoePreconditionerSameStateFewerKrylovIterations) {
+  const mesh::TetMesh m = pulse_box();
+  double k_rus = 0, k_roe = 0;
+  const auto q_rus = run(m, InnerSolver::lu_sgs, 1e-10, 60, 2, 20.0, nullptr, true, Limiter::none,
+                         0, nullptr, 0.1, false, 10, SchemeOptions{}.venkat_range,
+                         KrylovPreconditioner::rusanov, &k_rus);
+  const auto q_roe = run(m, InnerSolver::lu_sgs, 1e-10, 60, 2, 20.0, nullptr, true, Limiter::none,
+                         0, nullptr, 0.1, false, 10, SchemeOptions{}.venkat_range,
+                         KrylovPreconditioner::roe, &k_roe);
+  double d = 0;
+  for (std::size_t i = 0; i < q_rus.size(); ++i) d = std::max(d, std::abs(q_rus[i] - q_roe[i]));
+  std::printf(
+      "CN at 20x the explicit step, inner drop 1e-10: GMRES iterations per step, Rusanov sweeps "
+      "%.1f, Roe sweeps %.1f; max |q_rusanov - q_roe| = %.2e\n",
+      k_rus, k_roe, d);
+  EXPECT_LT(d, 1e-8);
+  EXPECT_LT(k_roe, 0.8 * k_rus);
+}
+
 // Newton-Krylov's scalar products run in parallel over fixed blocks and add the blocks' sums in
-// block order, so its iterates, like the sweeps', do not depend on the thread count.
+// block order, so its iterates, like the sweeps', do not depend on the thread count (with either
+// preconditioner: the Roe blocks are built per cell).
 TEST(CrankNicolsonLuSgs, NewtonKrylovBitwiseIdenticalForOneAndTwoThreads) {
   const mesh::TetMesh m = pulse_box();
   const int saved = num_threads();
-  set_num_threads(1);
-  const auto q1 = run(m, InnerSolver::lu_sgs, 1e-6, 30, 2, 4.0, nullptr, true, Limiter::none, 1,
-                      nullptr, 0.1, false, 10);
-  set_num_threads(2);
-  const auto q2 = run(m, InnerSolver::lu_sgs, 1e-6, 30, 2, 4.0, nullptr, true, Limiter::none, 1,
-                      nullptr, 0.1, false, 10);
-  set_num_threads(saved);
-  ASSERT_EQ(q1.size(), q2.size());
-  for (std::size_t i = 0; i < q1.size(); ++i) ASSERT_EQ(q1[i], q2[i]) << "entry " << i;
+  for (const KrylovPreconditioner pc : {KrylovPreconditioner::rusanov, KrylovPreconditioner::roe}) {
+    set_num_threads(1);
+    const auto q1 = run(m, InnerSolver::lu_sgs, 1e-6, 30, 2, 4.0, nullptr, true, Limiter::none, 1,
+                        nullptr, 0.1, false, 10, SchemeOptions{}.venkat_range, pc);
+    set_num_threads(2);
+    const auto q2 = run(m, InnerSolver::lu_sgs, 1e-6, 30, 2, 4.0, nullptr, true, Limiter::none, 1,
+                        nullptr, 0.1, false, 10, SchemeOptions{}.venkat_range, pc);
+    set_num_threads(saved);
+    ASSERT_EQ(q1.size(), q2.size());
+    for (std::size_t i = 0; i < q1.size(); ++i)
+      ASSERT_EQ(q1[i], q2[i]) << "entry " << i << (pc == KrylovPreconditioner::roe ? " (roe)" : "");
+  }
 }
 
 // An impulsive start: still air (a steady state of the residual) and, from this step on, a

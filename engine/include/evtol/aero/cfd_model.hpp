@@ -95,6 +95,8 @@ struct CfdParams {
   /// vectors preconditioned by the LU-SGS sweeps (flow::TimeOptions::krylov_dim); 0: plain LU-SGS.
   int inner_krylov = 0;
   double krylov_tol = 0.05;
+  /// The sweeps' Jacobian that preconditions GMRES (flow::TimeOptions::krylov_preconditioner).
+  flow::KrylovPreconditioner krylov_preconditioner = flow::KrylovPreconditioner::rusanov;
   /// The flow's spatial scheme (`scheme:`, flow::read_scheme_options; default the solver's
   /// MUSCL + Venkatakrishnan + Roe with Harten's fix).
   flow::SchemeOptions scheme;

@@ -85,7 +85,7 @@ class CrankNicolsonLuSgsIntegrator final : public TimeIntegrator {
   StepInfo step(EulerSolver& s, const TimeOptions& opt) override;
   [[nodiscard]] std::size_t memory_bytes() const override {
     return bytes(R_) + bytes(Rn_) + bytes(lambda_) + bytes(dq_) + bytes(diag_) + bytes(rf_) +
-           bytes(r2_) + bytes(kv_) + bytes(kz_) + bytes(kq_) + bytes(kr_) +
+           bytes(r2_) + bytes(kv_) + bytes(kz_) + bytes(kq_) + bytes(kr_) + (blocks_.capacity() + dinv_.capacity()) * sizeof(float) +
            (colour_.capacity() + colour_cells_.capacity() + colour_begin_.capacity()) *
                sizeof(std::int32_t);
   }
@@ -96,6 +96,14 @@ class CrankNicolsonLuSgsIntegrator final : public TimeIntegrator {
 
  private:
   void build_colours(const EulerSolver& s);
+  /// KrylovPreconditioner::roe: blocks_ and dinv_ at the iterate q (primitives wq, spectral
+  /// radii rf per face), difference steps h per variable.
+  void build_roe_blocks(const EulerSolver& s, const double* q, const double* wq, const double* rf,
+                        double dt, double inv_cfl, const double* h);
+  static constexpr std::size_t kBlock = 25;  ///< one 5 x 5 block, row-major
+  /// Roe preconditioner, in single precision (it only preconditions; half the memory traffic
+  /// of the sweeps): (1/2) dF/dq_j |S| per cell face slot, the inverse diagonal block per cell.
+  std::vector<float> blocks_, dinv_;
   std::vector<double> R_, Rn_, lambda_, dq_, diag_, rf_, r2_;
   std::vector<double> wq_;         ///< the inner iterate's primitives (fixed over its sweeps)
   std::vector<double> dot_parts_;  ///< Newton-Krylov: per-block partial sums of a product

@@ -77,6 +77,18 @@ enum class InnerSolver : std::uint8_t {
   lu_sgs,  ///< matrix-free implicit LU-SGS (Jameson & Yoon; Sharov & Nakahashi)
 };
 
+/// The Jacobian approximation of the linear LU-SGS sweeps that precondition Newton-Krylov
+/// (docs/flow-solver.md "Inner solver lu_sgs").
+enum class KrylovPreconditioner : std::uint8_t {
+  /// First-order Rusanov splitting: scalar diagonal, the flux Jacobian A_j less the face's
+  /// spectral radius off the diagonal (the plain LU-SGS's operator).
+  rusanov,
+  /// The first-order Roe flux's own Jacobian (by differences, every face, once per physical
+  /// step): 5 x 5 diagonal blocks, inverted, and off-diagonal blocks; the walls and the far
+  /// field keep the Rusanov splitting.
+  roe,
+};
+
 struct TimeOptions {
   Integrator integrator = Integrator::ssp_rk3;
   InnerSolver inner_solver = InnerSolver::rrk;  ///< CN: the pseudo-time solver
@@ -105,6 +117,8 @@ struct TimeOptions {
   /// plain LU-SGS iteration.
   int krylov_dim = 0;
   double krylov_tol = 0.05;  ///< GMRES: stop at |r| < krylov_tol |r_0| of the Newton step
+  /// CN + LU-SGS with krylov_dim: the Jacobian of the linear sweeps that precondition GMRES.
+  KrylovPreconditioner krylov_preconditioner = KrylovPreconditioner::rusanov;
   /// CN: also stop when dt |R*_rho / V|_L2 (the step's density equation, in density units) is
   /// below this (0: off).
   double inner_abs = 0.0;
