@@ -86,6 +86,23 @@ void flux_jacobian_product(const double* w, const double* n, double vg, double g
   dF[4] = (dq[4] + dp) * U + H * rdU - vg * dq[4];
 }
 
+/// Face slot ck (= 4 c + k) of cell c as cell c sees it: the face, its area |S|, the unit normal
+/// out of c and the face's normal speed along it.
+struct SlotFace {
+  std::int32_t f;
+  double m, n[3], vg;
+};
+inline SlotFace slot_face(const GeometryView& g, std::int64_t ck) {
+  SlotFace sf{};
+  sf.f = g.cell_face[ck];
+  const double sg = g.cell_face_sign[ck];
+  const double* S = g.face_area + VectorLayout::at(sf.f, 0);
+  sf.m = g.face_mag[sf.f];
+  for (int d = 0; d < 3; ++d) sf.n[d] = sg * S[d] / sf.m;
+  sf.vg = sg * g.face_vg[sf.f];
+  return sf;
+}
+
 /// In place inverse of the 5 x 5 row-major matrix a (Gauss-Jordan, partial pivoting); false if
 /// it is singular.
 bool invert5(double* a) {
@@ -419,12 +436,10 @@ void CrankNicolsonLuSgsIntegrator::build_roe_blocks(const EulerSolver& s, const 
     for (int k = 0; k < 4; ++k) {
       const std::int64_t ck = 4 * static_cast<std::int64_t>(c) + k;
       const std::int32_t nb = g.cell_nbr[ck];
-      const std::int32_t f = g.cell_face[ck];
-      const double sg = g.cell_face_sign[ck];
-      const double* S = g.face_area + VectorLayout::at(f, 0);
-      const double m = g.face_mag[f];
-      const double n[3] = {sg * S[0] / m, sg * S[1] / m, sg * S[2] / m};
-      const double vg = sg * g.face_vg[f];
+      const SlotFace sf = slot_face(g, ck);
+      const std::int32_t f = sf.f;
+      const double m = sf.m, vg = sf.vg;
+      const double* n = sf.n;
       if (nb < 0) {
         for (int e = 0; e < kNv; ++e) {  // column e: the product with the unit vector e
           double u[kNv] = {0, 0, 0, 0, 0}, au[kNv];
@@ -596,12 +611,10 @@ StepInfo CrankNicolsonLuSgsIntegrator::step(EulerSolver& s, const TimeOptions& o
         const std::int64_t ck = 4 * static_cast<std::int64_t>(c) + k;
         const std::int32_t nb = g.cell_nbr[ck];
         if (nb < 0 || (lower ? col[nb] >= cc : col[nb] <= cc)) continue;
-        const std::int32_t f = g.cell_face[ck];
-        const double sg = g.cell_face_sign[ck];
-        const double* S = g.face_area + VectorLayout::at(f, 0);
-        const double m = g.face_mag[f];
-        const double n[3] = {sg * S[0] / m, sg * S[1] / m, sg * S[2] / m};
-        const double vg = sg * g.face_vg[f];
+        const SlotFace sf = slot_face(g, ck);
+        const std::int32_t f = sf.f;
+        const double m = sf.m, vg = sf.vg;
+        const double* n = sf.n;
         const double* qj = q + StateLayout::at(nb, 0);
         const double* dqj = dq + StateLayout::at(nb, 0);
         const double* w0 = wq + StateLayout::at(nb, 0);
