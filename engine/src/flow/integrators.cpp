@@ -591,26 +591,28 @@ StepInfo CrankNicolsonLuSgsIntegrator::step(EulerSolver& s, const TimeOptions& o
     }
     const float* roe_off = blocks_.data();
     const float* roe_dinv = dinv_.data();
-    // the Roe blocks' products with dq_j over the `lower` (or upper) neighbours of cell c
-    auto offdiag_roe = [&](std::int32_t c, std::int32_t i, bool lower, double* out) {
-      for (int v = 0; v < kNv; ++v) out[v] = 0.0;
+    // fn(k, ck, j) for every face neighbour j of cell c on the `lower` (or upper) colour side
+    auto side_neighbours = [&](std::int32_t c, bool lower, auto&& fn) {
       const std::int32_t cc = col[c];
       for (int k = 0; k < 4; ++k) {
         const std::int64_t ck = 4 * static_cast<std::int64_t>(c) + k;
         const std::int32_t nb = g.cell_nbr[ck];
         if (nb < 0 || (lower ? col[nb] >= cc : col[nb] <= cc)) continue;
-        block_product(roe_off + (4 * sz(i) + sz(k)) * kBlock, dq + StateLayout::at(nb, 0), out);
+        fn(k, ck, nb);
       }
+    };
+    // the Roe blocks' products with dq_j over the `lower` (or upper) neighbours of cell c
+    auto offdiag_roe = [&](std::int32_t c, std::int32_t i, bool lower, double* out) {
+      for (int v = 0; v < kNv; ++v) out[v] = 0.0;
+      side_neighbours(c, lower, [&](int k, std::int64_t, std::int32_t nb) {
+        block_product(roe_off + (4 * sz(i) + sz(k)) * kBlock, dq + StateLayout::at(nb, 0), out);
+      });
     };
     // sum over the neighbours j of cell c on the `lower` (or upper) side of (1/4)(dF_j - r dq_j);
     // dF_j the flux change F(q_j + dq_j) - F(q_j) (linear: the flux Jacobian's A_j dq_j)
     auto offdiag = [&](std::int32_t c, bool lower, bool linear, double* out) {
       for (int v = 0; v < kNv; ++v) out[v] = 0.0;
-      const std::int32_t cc = col[c];
-      for (int k = 0; k < 4; ++k) {
-        const std::int64_t ck = 4 * static_cast<std::int64_t>(c) + k;
-        const std::int32_t nb = g.cell_nbr[ck];
-        if (nb < 0 || (lower ? col[nb] >= cc : col[nb] <= cc)) continue;
+      side_neighbours(c, lower, [&](int, std::int64_t ck, std::int32_t nb) {
         const SlotFace sf = slot_face(g, ck);
         const std::int32_t f = sf.f;
         const double m = sf.m, vg = sf.vg;
@@ -630,7 +632,7 @@ StepInfo CrankNicolsonLuSgsIntegrator::step(EulerSolver& s, const TimeOptions& o
           for (int v = 0; v < kNv; ++v) dF[v] = F1[v] - F0[v];
         }
         for (int v = 0; v < kNv; ++v) out[v] += 0.25 * (dF[v] * m - rf[f] * dqj[v]);
-      }
+      });
     };
     // distributed: the halo cells' updates of colour k are their owners' before colour k + 1
     const CellReduction* red = s.reduction();
