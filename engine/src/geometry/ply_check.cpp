@@ -181,9 +181,17 @@ class DataWalker {
     return static_cast<double>(u);
   }
 
+  /// ASCII: whether a line ends at byte i. assimp 5.2 ends a line at a carriage return too
+  /// (IsLineEnd, assimp/ParsingUtils.h), so a lone '\r' inside a vertex ("0\r0 0") split the item
+  /// over two of its lines and its post-processing aborted (fuzz_surface_ply); "\r\n" is one end.
+  bool line_end_at(std::size_t i) const {
+    return data_[i] == '\n' ||
+           (data_[i] == '\r' && (i + 1 >= data_.size() || data_[i + 1] != '\n'));
+  }
+
   /// ASCII: whether another value follows on the current line.
   bool token_follows_on_line() const {
-    for (std::size_t i = pos_; i < data_.size() && data_[i] != '\n'; ++i)
+    for (std::size_t i = pos_; i < data_.size() && !line_end_at(i); ++i)
       if (data_[i] != ' ' && data_[i] != '\t' && data_[i] != '\r') return true;
     return false;
   }
@@ -207,7 +215,7 @@ class DataWalker {
   std::optional<double> next_token(const ScalarType& t) {
     while (pos_ < data_.size()) {
       const char c = data_[pos_];
-      if (c == '\n') {
+      if (line_end_at(pos_)) {
         ++line_;
       } else if (c != ' ' && c != '\t' && c != '\r') {
         break;

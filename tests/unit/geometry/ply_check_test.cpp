@@ -92,6 +92,17 @@ TEST(PlyCheck, AnAsciiItemIsOneLine) {
   EXPECT_EQ(ply_problem(kHeader + "0 0 0 1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 2 3\n", "t.ply"),
             "t.ply:10: more values on the line than vertex #0 of element 'vertex' holds (an ASCII "
             "PLY item is one line)");
+  // assimp ends a line at a lone carriage return too: "0\r0 0" is a vertex over two lines
+  // (tests/fuzz/corpus/ply/abort_lone_carriage_return.ply); "\r\n" ends one line.
+  EXPECT_EQ(ply_problem(kHeader + "0\r0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 2 3\n", "t.ply"),
+            "t.ply:11: the item begun on line 10 goes on to this line (an ASCII PLY item, a vertex "
+            "or a face, is one line)");
+  EXPECT_EQ(ply_problem(kHeader + "0 0 0\r\n1 0 0\r\n0 1 0\r\n0 0 1\r\n3 0 1 2\r\n3 0 2 3\r\n",
+                        "t.ply"),
+            "");
+  const std::string lone_cr = read_file(fs::path(EVTOL_SOURCE_DIR) /
+                                        "tests/fuzz/corpus/ply/abort_lone_carriage_return.ply");
+  EXPECT_NE(ply_problem(lone_cr, "s.ply").find("an ASCII PLY item"), std::string::npos);
   // Blank lines and trailing blanks between items are fine.
   EXPECT_EQ(ply_problem(kHeader + kVertices + "\n3 0 1 2  \r\n\n3 0 2 3", "t.ply"), "");
   const std::string seed =
