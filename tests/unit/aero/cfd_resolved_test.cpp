@@ -305,26 +305,31 @@ TEST(CfdResolvedRotors, AGridWithoutTheRotorsZoneIsRefusedByName) {
 namespace evtol::aero {
 namespace {
 
+/// The Octorotor scenario `dir`/s.yaml with `keys` (YAML lines) added, loaded.
+config::ScenarioConfig load_octorotor_scenario(const std::filesystem::path& dir,
+                                               const std::string& keys) {
+  const std::filesystem::path vehicle =
+      std::filesystem::path(EVTOL_SOURCE_DIR) / "vehicles" / "octorotor" / "vehicle.yaml";
+  std::ofstream(dir / "s.yaml") << "name: t\nvehicle: " << vehicle.string()
+                                << "\ncontroller: {type: pid_lookahead}\n" << keys
+                                << "\nstop: {on_route_complete: false}\n";
+  return config::load_scenario(dir / "s.yaml");
+}
+
 // time.rotor_deg_per_step sets the physical step from the fastest rotor's hover speed; with
 // dt_s as well it is refused.
 TEST(CfdResolvedRotors, TheStepInDegreesOfTheFastestRotor) {
   namespace fs = std::filesystem;
   const fs::path dir = test::fresh_path("rotor_deg");
   fs::create_directories(dir);
-  const fs::path vehicle = fs::path(EVTOL_SOURCE_DIR) / "vehicles" / "octorotor" / "vehicle.yaml";
-  auto write = [&](const std::string& time) {
-    std::ofstream(dir / "s.yaml") << "name: t\nvehicle: " << vehicle.string()
-                                  << "\ncontroller: {type: pid_lookahead}\ntime: " << time
-                                  << "\nstop: {on_route_complete: false}\n";
-    return dir / "s.yaml";
-  };
-  const config::ScenarioConfig s = config::load_scenario(write("{rotor_deg_per_step: 1.5}"));
+  const config::ScenarioConfig s =
+      load_octorotor_scenario(dir, "time: {rotor_deg_per_step: 1.5}");
   double w_max = 0.0;
   for (const auto& r : s.vehicle.rotors) w_max = std::max(w_max, r.omega_hover_rad_s);
   EXPECT_DOUBLE_EQ(s.time.dt_s, 1.5 * std::numbers::pi / 180.0 / w_max);
   EXPECT_NEAR(s.time.dt_s, 1.2953e-4, 1e-8);  // 202.109 rad/s (1930 rpm)
   try {
-    config::load_scenario(write("{rotor_deg_per_step: 1.5, dt_s: 0.001}"));
+    load_octorotor_scenario(dir, "time: {rotor_deg_per_step: 1.5, dt_s: 0.001}");
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr("time.rotor_deg_per_step"));
@@ -333,24 +338,14 @@ TEST(CfdResolvedRotors, TheStepInDegreesOfTheFastestRotor) {
   fs::remove_all(dir);
 }
 
-}  // namespace
-}  // namespace evtol::aero
-
-namespace evtol::aero {
-namespace {
-
 // A resolved-rotor scenario that gives neither dt_s nor rotor_deg_per_step steps at the
 // sweep's 1.5° of the fastest rotor; the other models keep dt_s's default.
 TEST(CfdResolvedRotors, WithoutAStepTheResolvedBladesTakeTheSweepsDegrees) {
   namespace fs = std::filesystem;
   const fs::path dir = test::fresh_path("rotor_deg_default");
   fs::create_directories(dir);
-  const fs::path vehicle = fs::path(EVTOL_SOURCE_DIR) / "vehicles" / "octorotor" / "vehicle.yaml";
   auto load = [&](const std::string& aero, const std::string& time) {
-    std::ofstream(dir / "s.yaml") << "name: t\nvehicle: " << vehicle.string()
-                                  << "\ncontroller: {type: pid_lookahead}\naero: " << aero << time
-                                  << "\nstop: {on_route_complete: false}\n";
-    return config::load_scenario(dir / "s.yaml");
+    return load_octorotor_scenario(dir, "aero: " + aero + time);
   };
   const std::string resolved = "{type: cfd, params: {grid_level: coarse, rotors: resolved}}";
   const config::ScenarioConfig with_step = load(resolved, "\ntime: {rotor_deg_per_step: 1.5}");
